@@ -16,8 +16,8 @@ from pathlib import Path
 import numpy as np
 
 from tivbi import backend, presets
-from tivbi.vbi import explicit, simulate
-from tivbi.vbi.bridge import _cached, bridge_model
+from tivbi.pipeline import bridge_of, forget_bridges, simulate_case
+from tivbi.vbi import explicit
 from tivbi.vbi.contact import contact_history
 from tivbi.vbi.simulate import _roads, traffic_of
 
@@ -27,12 +27,12 @@ RESULTS = Path(__file__).parent / "results"
 def integrator_runs() -> list[dict]:
     case = presets.case("paper", speed_kmh=120, grade="B", tracks="3d", seed=1)
     t = time.perf_counter()
-    model, _ = bridge_model(case.bridge)
+    bridge_of(case.bridge)
     build_s = time.perf_counter() - t
     rows = []
     for method in ("modal", "modal", "implicit", "explicit"):
         t = time.perf_counter()
-        r = simulate(case, method)
+        r = simulate_case(case, method)
         wall = time.perf_counter() - t
         rows.append(dict(method=method, wall_s=wall, n_steps=r.info["n_steps"], dt_s=r.info["dt_s"],
                          n_dof=r.info["n_dof"], n_modes=r.info["n_modes"],
@@ -49,16 +49,18 @@ def explicit_step_costs(sizes, steps: int = 200) -> list[dict]:
     for h in sizes:
         case = presets.case("paper", speed_kmh=60, grade="B", h=h)
         t = time.perf_counter()
-        model, deck = bridge_model(case.bridge)
+        bridge = bridge_of(case.bridge)
+        model, deck = bridge.model, bridge.deck
         build = time.perf_counter() - t
-        stable = explicit.stable_step_s(model, safety=1.0)
+        stable = explicit.stable_step_s(model.system(), safety=1.0)
         traffic = traffic_of(case, deck.x_range_m)
         tgrid = 0.8 * stable * np.arange(steps + 1)
         contact = contact_history(deck, traffic, _roads(case, traffic), tgrid)
         outputs = deck.points(np.array([15.0]), np.array([0.0]))
-        explicit.integrate(model, contact, outputs, stable_dt_s=stable)  # warm-up (kernels, caches)
+        solver = explicit.ExplicitBridge(model.system(), outputs, stable_dt_s=stable)
+        explicit.integrate(solver, contact)  # warm-up (kernels, caches)
         t = time.perf_counter()
-        explicit.integrate(model, contact, outputs, stable_dt_s=stable)
+        explicit.integrate(solver, contact)
         per_step = (time.perf_counter() - t) / steps
         u = np.random.default_rng(0).standard_normal((model.n_nodes, 6))
         op = model.stiffness_operator()
@@ -70,7 +72,8 @@ def explicit_step_costs(sizes, steps: int = 200) -> list[dict]:
                          step_ms=1e3 * per_step, matvec_ms=1e3 * matvec))
         print(f"h {h:6.4f} m  {6 * model.n_nodes:8d} DOF  stable dt {stable:.2e} s  "
               f"step {1e3 * per_step:7.3f} ms (K u {1e3 * matvec:7.3f} ms)")
-        _cached.cache_clear()  # free the model before the next (larger) one
+        del bridge, model, deck, solver
+        forget_bridges()  # free the model before the next (larger) one
     return rows
 
 

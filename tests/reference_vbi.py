@@ -2,7 +2,7 @@
 
 Nothing here imports or shares code with tivbi: these are the yardsticks that
 tivbi's own VBI solvers are tested against (issue 5, "Must show";
-``shared/reference/VERIFICATION.md``, "Moving loads on a simply supported
+``docs/references.md``, "Moving loads on a simply supported
 Euler-Bernoulli beam").
 
 Sign conventions (both references)

@@ -1,8 +1,7 @@
 """Verification problems for the shell and beam elements (pure NumPy builders).
 
 Each builder returns a :class:`Problem`: mesh, section, supports, loads, the
-quantity to measure and its literature reference (``shared/reference/
-VERIFICATION.md``).  Nothing here imports tivbi at module level; :func:`make_model`
+quantity to measure and its literature reference (``docs/references.md``).  Nothing here imports tivbi at module level; :func:`make_model`
 turns a problem into a ``tivbi.fem.Model``.
 
 Conventions
@@ -326,7 +325,7 @@ def twisted_beam(nx: int = 12, ny: int = 2, load: str = "in-plane") -> Problem:
 
 PLATE = dict(a=10.0, E=200.0e9, nu=0.3, rho=8000.0)
 
-#: NAFEMS-style reference frequencies (Hz), VERIFICATION.md
+#: NAFEMS-style reference frequencies (Hz), docs/references.md
 PLATE_SS_THIN_HZ = np.array([2.377, 5.942, 5.942, 9.507, 11.884, 11.884])
 PLATE_SS_THICK_HZ = np.array([45.897, 109.44, 109.44, 167.89])
 PLATE_CANTILEVER_HZ = np.array([0.421, 1.029, 2.582, 3.306, 3.753])

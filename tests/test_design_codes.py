@@ -11,7 +11,8 @@ import math
 
 import pytest
 
-from tivbi.cli import UsageError, build_parser, main
+from tivbi.cli import build_parser, main
+from tivbi.errors import InputError
 from tivbi.response import (
     aashto_lrfd_2012,
     aashto_standard,
@@ -104,17 +105,17 @@ def test_design_code_table_for_the_paper_bridge_matches_hand_values():
 
 
 @pytest.mark.parametrize("call,message", [
-    (lambda: jtg_d60_2015(0.0), r"frequency_hz = 0.0: must be a positive finite number in Hz"),
-    (lambda: jtg_d60_2015(float("nan")), r"frequency_hz = nan: must be a positive finite number in Hz"),
-    (lambda: japan_jra(-30.0), r"span_m = -30.0: must be a positive finite number in m"),
+    (lambda: jtg_d60_2015(0.0), r"frequency_hz = 0.0: must be a finite number > 0, in Hz"),
+    (lambda: jtg_d60_2015(float("nan")), r"frequency_hz = nan: must be a finite number > 0, in Hz"),
+    (lambda: japan_jra(-30.0), r"span_m = -30.0: must be a finite number > 0, in m"),
     (lambda: japan_jra(30.0, "timber"), r"bridge_type = 'timber': must be one of steel, rc, pc"),
     (lambda: japan_jra(30.0, "rc", "X"), r"load = 'X': must be one of T, L"),
     (lambda: aashto_lrfd_2012("bearings"), r"case = 'bearings': must be one of deck-joints, fatigue, other"),
-    (lambda: aashto_standard(float("inf")), r"span_m = inf: must be a positive finite number in m"),
+    (lambda: aashto_standard(float("inf")), r"span_m = inf: must be a finite number > 0, in m"),
     (lambda: ohbdc_1991(0), r"axles = 0: must be a whole number of axles >= 1"),
     (lambda: ohbdc_1991(2.5), r"axles = 2.5: must be a whole number of axles >= 1"),
     (lambda: ohbdc_1991(True), r"axles = True: must be a whole number of axles >= 1"),
-    (lambda: din_1072("thirty"), r"span_m = 'thirty': must be a positive finite number in m"),
+    (lambda: din_1072("thirty"), r"span_m = 'thirty': must be a finite number > 0, in m"),
     (lambda: en_1991_2_as_quoted("torsion"), r"effect = 'torsion': must be one of shear, moment"),
 ])
 def test_bad_code_inputs_raise_value_error_naming_field_value_and_accepted(call, message):
@@ -141,5 +142,5 @@ def test_tivbi_codes_prints_the_paper_bridge_table(capsys):
 def test_tivbi_codes_bad_input_exits_2_naming_option_value_and_range(argv, message, capsys):
     assert main(["codes", *argv]) == 2
     assert message in capsys.readouterr().err
-    with pytest.raises(UsageError, match="must be"):
+    with pytest.raises(InputError, match="must be"):
         run_cli(build_parser().parse_args(["codes", *argv]))

@@ -17,15 +17,14 @@ from tivbi.io import plots
 from tivbi.io.vtk import write_series
 from tivbi.presets.cases import case
 from tivbi.response import design_code_table, impact_factor
-from tivbi.vbi import simulate
-from tivbi.vbi.bridge import bridge_model
+from tivbi.pipeline import bridge_of, simulate_case
 
 
 @pytest.fixture(scope="module")
 def run():
-    r = simulate(case("validation-halfcar", speed_kmh=120,
+    r = simulate_case(case("validation-halfcar", speed_kmh=120,
                       fields={"bridge.element_m": 1.0, "output.snapshot_every": 50}), "modal")
-    model, _ = bridge_model(r.case.bridge)
+    model = bridge_of(r.case.bridge).model
     return r, model
 
 

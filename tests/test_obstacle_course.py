@@ -1,6 +1,6 @@
 """Shell obstacle course (MacNeal & Harder 1985; Belytschko et al. 1985).
 
-References: shared/reference/VERIFICATION.md. Each test prints computed /
+References: docs/references.md. Each test prints computed /
 reference and records it as a junit property ``ratio``.  The problem set-ups
 (meshes, symmetry supports, loads) are in ``shell_problems.py``.
 """

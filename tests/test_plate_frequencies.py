@@ -1,4 +1,4 @@
-"""Square-plate natural frequencies (NAFEMS-style, VERIFICATION.md).
+"""Square-plate natural frequencies (NAFEMS-style, docs/references.md).
 
 10 m x 10 m steel plate, E = 200 GPa, nu = 0.3, rho = 8000.
 
@@ -53,7 +53,7 @@ def _report(record_property, label, f, ref):
 
 
 def test_reference_values_match_plate_theory():
-    """The VERIFICATION.md values are Leissa's (thin) and Mindlin's (thick)."""
+    """The docs/references.md values are Leissa's (thin) and Mindlin's (thick)."""
     thin = [sp.leissa_ss_plate_hz(m, n, 0.05) for m, n in [(1, 1), (1, 2), (2, 1), (2, 2)]]
     np.testing.assert_allclose(sp.PLATE_SS_THIN_HZ[:4], thin, rtol=3e-4)
     thick = [sp.mindlin_ss_plate_hz(m, n, 1.0) for m, n in [(1, 1), (1, 2), (2, 1), (2, 2)]]

@@ -279,8 +279,8 @@ def test_measured_psd_of_exported_synthetic_road_within_15pct_per_octave(tmp_pat
         (dict(n_harmonics=8), "n_harmonics=8 must be an integer >= 16"),
         (dict(grade="F", tracks="coherent"), "classes A, B, C, D, E only"),
         (dict(coherence=LoheZeheleinCoherence(5.3, 2.2)), "applies to tracks='coherent' only"),
-        (dict(patch_m=-0.1), "patch_m=-0.1"),
-        (dict(waviness=0.0), "waviness=0.0"),
+        (dict(patch_m = -0.1), "patch_m = -0.1"),
+        (dict(waviness = 0.0), "waviness = 0.0"),
     ],
 )
 def test_bad_roughness_inputs_raise_value_error_naming_the_field(kwargs, message):

@@ -4,7 +4,7 @@ import pytest
 
 from tivbi import presets
 from tivbi.mesh import write_mesh
-from tivbi.vbi import simulate
+from tivbi.pipeline import bridge_of, simulate_case
 
 
 def test_bridge_from_a_mesh_file_gives_the_preset_frequencies_and_run(tmp_path):
@@ -12,7 +12,7 @@ def test_bridge_from_a_mesh_file_gives_the_preset_frequencies_and_run(tmp_path):
     fields = {"analysis.approach_m": 2.0, "analysis.n_modes": 12}
     preset = presets.case("paper", h=1.0, grade="none", fields=fields)
     user = preset.replace({"bridge.kind": "mesh", "bridge.mesh_path": str(path)})
-    a, b = simulate(preset, "modal"), simulate(user, "modal")
+    a, b = simulate_case(preset, "modal"), simulate_case(user, "modal")
     np.testing.assert_allclose(b.frequencies_hz, a.frequencies_hz, rtol=1e-9)
     assert b.midspan_deflection_m.max() == pytest.approx(a.midspan_deflection_m.max(), rel=1e-6)
 

@@ -8,8 +8,9 @@ import pytest
 
 import reference_vbi as ref
 from tivbi.presets.cases import case
-from tivbi.vbi import DeckSurface, simulate
-from tivbi.vbi.bridge import beam_bridge
+from tivbi.pipeline import bridge_of, simulate_case
+from tivbi.vbi import DeckSurface
+from tivbi.presets.beam import beam_bridge
 
 L, EI, MASS = 32.0, 3.5e10, 5.41e3
 F1 = ref.first_frequency_hz(L, EI, MASS)
@@ -26,7 +27,7 @@ def moving_force_case(alpha, element_m):
 @pytest.mark.parametrize("alpha", [0.1, 0.2, 0.5])
 def test_moving_force_peak_midspan_matches_fryba_closed_form_within_1pct(alpha, method, element_m):
     c, v = moving_force_case(alpha, element_m)
-    r = simulate(c, method)
+    r = simulate_case(c, method)
     peak_ref, _ = ref.fryba_peak_midspan(1.0e5, v, L, EI, MASS)
     assert r.midspan_deflection_m.max() == pytest.approx(peak_ref, rel=0.01)
 
@@ -35,7 +36,7 @@ def test_moving_force_peak_midspan_matches_fryba_closed_form_within_1pct(alpha, 
 @pytest.mark.parametrize("method", ["modal", "implicit"])
 def test_halfcar_midspan_history_matches_independent_modal_ode_within_1pct_of_peak(speed_kmh, method):
     reference = ref.halfcar_on_beam(speed_kmh)
-    r = simulate(case("validation-halfcar", speed_kmh=speed_kmh), method)
+    r = simulate_case(case("validation-halfcar", speed_kmh=speed_kmh), method)
     w = np.interp(reference["t_s"], r.t_s, r.midspan_deflection_m)
     peak = reference["midspan_deflection_m"].max()
     assert np.abs(w - reference["midspan_deflection_m"]).max() < 0.01 * peak
@@ -46,14 +47,14 @@ def test_halfcar_midspan_history_matches_independent_modal_ode_within_1pct_of_pe
 
 def test_halfcar_explicit_matches_implicit_within_1pct_of_peak():
     c = case("validation-halfcar", speed_kmh=160, fields={"bridge.element_m": 1.0})
-    imp = simulate(c, "implicit")
-    exp = simulate(c, "explicit")
+    imp = simulate_case(c, "implicit")
+    exp = simulate_case(c, "explicit")
     w = np.interp(imp.t_s, exp.t_s, exp.midspan_deflection_m)
     assert np.abs(w - imp.midspan_deflection_m).max() < 0.01 * imp.midspan_deflection_m.max()
 
 
 def test_crawling_halfcar_gives_static_influence_line_deflection_within_0p5pct():
-    r = simulate(case("validation-halfcar", speed_kmh=1.0, dt_s=0.02), "modal")
+    r = simulate_case(case("validation-halfcar", speed_kmh=1.0, dt_s=0.02), "modal")
     x_front = r.wheel_x_m[:, 0]
     loads = r.contact_forces_n[0]  # static wheel loads at t = 0
     exact = sum(p * ref.static_midspan_influence_m(r.wheel_x_m[:, i], L, EI) for i, p in enumerate(loads))
@@ -80,10 +81,10 @@ def test_wheel_lifts_off_a_step_and_contact_force_never_pulls(tmp_path):
     np.savetxt(csv, np.c_[x, bump, bump], delimiter=",")
     base = dict(vehicle="quarter-car", speed_kmh=60.0,
                 fields={"roughness.profile_csv": str(csv), "bridge.element_m": 0.5})
-    attached = simulate(case("validation-halfcar", separation=False, **base), "modal")
+    attached = simulate_case(case("validation-halfcar", separation=False, **base), "modal")
     assert attached.contact_forces_n.min() < -1000.0  # without separation the tyre pulls
     for method in ("modal", "implicit"):
-        r = simulate(case("validation-halfcar", separation=True, **base), method)
+        r = simulate_case(case("validation-halfcar", separation=True, **base), method)
         assert r.contact_forces_n.min() >= 0.0
         assert len(r.lift_offs) >= 1
         t0, wheel, x0, _ = r.lift_offs[0]
@@ -95,11 +96,11 @@ def test_negative_speed_unknown_method_and_unknown_field_are_rejected_with_names
     with pytest.raises(ValueError, match="speed_kmh"):
         case("validation-halfcar", speed_kmh=-10)
     with pytest.raises(ValueError, match="method"):
-        simulate(case("validation-halfcar"), "rk4")
+        simulate_case(case("validation-halfcar"), "rk4")
     with pytest.raises(ValueError, match="unknown field"):
         case("validation-halfcar", fields={"analysis.dt": 0.001})
     with pytest.raises(ValueError, match="starts on the deck"):
-        simulate(case("validation-halfcar", fields={"vehicles.start_x_m": 10.0}), "modal")
+        simulate_case(case("validation-halfcar", fields={"vehicles.start_x_m": 10.0}), "modal")
 
 
 def test_two_moving_forces_in_opposite_directions_superpose_exactly():
@@ -111,9 +112,9 @@ def test_two_moving_forces_in_opposite_directions_superpose_exactly():
     runs = []
     for vehicles in ([east, west], [east], [west]):
         d = {**base, "vehicles": vehicles}
-        from tivbi.vbi import Case
+        from tivbi.case import Case
 
-        runs.append(simulate(Case.from_dict(d), "modal"))
+        runs.append(simulate_case(Case.from_dict(d), "modal"))
     both, a, b = runs
     n = min(len(a.t_s), len(b.t_s))
     total = a.midspan_deflection_m[:n] + b.midspan_deflection_m[:n]
@@ -125,15 +126,15 @@ def test_explicit_step_above_the_stable_step_is_refused_with_the_stable_step():
     from tivbi.vbi import ExplicitInstabilityError
 
     with pytest.raises(ExplicitInstabilityError, match="stable step"):
-        simulate(case("validation-halfcar", dt_s=1e-3, fields={"bridge.element_m": 1.0}), "explicit")
+        simulate_case(case("validation-halfcar", dt_s=1e-3, fields={"bridge.element_m": 1.0}), "explicit")
 
 
 def test_rayleigh_damping_modal_matches_implicit_and_damps_the_free_vibration():
     fields = {"bridge.element_m": 0.5, "analysis.free_vibration_s": 1.5, "analysis.cutoff_hz": 100.0}
     damped = case("validation-halfcar", speed_kmh=160, damping_ratio=0.05, fields=fields)
-    modal, implicit = simulate(damped, "modal"), simulate(damped, "implicit")
+    modal, implicit = simulate_case(damped, "modal"), simulate_case(damped, "implicit")
     assert np.abs(modal.midspan_deflection_m - implicit.midspan_deflection_m).max() < 0.01 * implicit.midspan_deflection_m.max()
-    undamped = simulate(case("validation-halfcar", speed_kmh=160, fields=fields), "modal")
+    undamped = simulate_case(case("validation-halfcar", speed_kmh=160, fields=fields), "modal")
     tail = modal.t_s > modal.t_s[-1] - 0.5
     assert np.abs(modal.midspan_deflection_m[tail]).max() < 0.5 * np.abs(undamped.midspan_deflection_m[tail]).max()
 
@@ -141,7 +142,7 @@ def test_rayleigh_damping_modal_matches_implicit_and_damps_the_free_vibration():
 def test_two_span_continuous_beam_modal_matches_implicit_within_1pct():
     c = case("validation-halfcar", vehicle="moving-force", speed_kmh=100.0,
              fields={"bridge.spans_m": [20.0, 20.0], "bridge.element_m": 0.5, "analysis.cutoff_hz": 100.0})
-    modal, implicit = simulate(c, "modal"), simulate(c, "implicit")
+    modal, implicit = simulate_case(c, "modal"), simulate_case(c, "implicit")
     peak = implicit.midspan_deflection_m.max()
     assert modal.points_m[0, 0] == pytest.approx(10.0)  # mid-span of the first span
     assert np.abs(modal.midspan_deflection_m - implicit.midspan_deflection_m).max() < 0.01 * peak

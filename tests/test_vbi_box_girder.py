@@ -5,15 +5,15 @@ import numpy as np
 import pytest
 
 from tivbi import presets
-from tivbi.vbi import DeckSurface, simulate
-from tivbi.vbi.bridge import bridge_model
+from tivbi.pipeline import bridge_of, simulate_case
+from tivbi.vbi import DeckSurface
 
 
 @pytest.fixture(scope="module")
 def runs():
     case = presets.case("paper", speed_kmh=60, grade="B", tracks="3d", seed=1,
                         fields={"analysis.mass": "lumped", "analysis.approach_m": 3.0})
-    return {m: simulate(case, m) for m in ("modal", "implicit", "explicit")}
+    return {m: simulate_case(case, m) for m in ("modal", "implicit", "explicit")}
 
 
 def test_box_girder_modal_implicit_explicit_peak_midspan_deflection_agree_within_2pct(runs):
@@ -37,7 +37,8 @@ def test_box_girder_static_reference_is_the_same_for_every_method_and_near_the_d
 
 def test_shell_deck_deflection_is_continuous_on_and_between_node_lines():
     case = presets.case("paper")
-    model, deck = bridge_model(case.bridge)
+    b = bridge_of(case.bridge)
+    model, deck = b.model, b.deck
     top = np.flatnonzero(np.array(model.shells.tags) == "top")
     node_y = np.unique(np.round(model.nodes[model.shells.connectivity[top]].reshape(-1, 3)[:, 1], 9))
     loads = np.zeros((model.n_nodes, 6))

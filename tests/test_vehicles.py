@@ -151,13 +151,13 @@ def test_user_toml_spec_builds_the_same_vehicle_as_the_preset(tmp_path):
 @pytest.mark.parametrize(
     "edit, message",
     [
-        (("mass_kg = 24810.0", "mass_kg = -1.0"), r"body_mass_kg=-1.0 must be a finite number > 0"),
+        (("mass_kg = 24810.0", "mass_kg = -1.0"), r"body_mass_kg = -1.0: must be a finite number > 0"),
         (("roll_inertia_kg_m2 = 31496.0\n", ""), "roll_inertia_kg_m2 is required"),
         (("tyre_damping_n_s_per_m = 0.0\n", "tyre_damping = 0.0\n"), r"unknown key\(s\) \['tyre_damping'\]"),
         (("x_m = 4.56\n", ""), r"axles\[0\]: missing 'x_m'"),
         (("unsprung_mass_kg = 730.0", "unsprung_mass_kg = 0.0"), "suspension_\\* given with unsprung_mass_kg=0"),
         (("wheel_y_m = [0.9, -0.9]", "wheel_y_m = [0.9, 0.9]"), r"axles\[0\].wheel_y_m"),
-        (("tyre_stiffness_n_per_m = 1972900.0", "tyre_stiffness_n_per_m = 0.0"), "tyre_stiffness_n_per_m=0.0"),
+        (("tyre_stiffness_n_per_m = 1972900.0", "tyre_stiffness_n_per_m = 0.0"), "tyre_stiffness_n_per_m = 0.0"),
     ],
 )
 def test_bad_vehicle_fields_raise_value_error_naming_the_field(tmp_path, edit, message):

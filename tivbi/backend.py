@@ -10,6 +10,8 @@ tivbi itself does not start Taichi (``tivbi --help`` stays fast).
 """
 from __future__ import annotations
 
+from tivbi.errors import InputError
+
 import os
 
 _ARCHES = ("cpu", "cuda", "vulkan", "gpu")
@@ -22,12 +24,12 @@ def ensure() -> None:
         return
     arch_name = os.environ.get("TIVBI_ARCH", "cpu").strip().lower() or "cpu"
     if arch_name not in _ARCHES:
-        raise ValueError(f"TIVBI_ARCH={arch_name!r} is not one of {', '.join(_ARCHES)}")
+        raise InputError(f"TIVBI_ARCH={arch_name!r} is not one of {', '.join(_ARCHES)}")
     threads = os.environ.get("TIVBI_THREADS", "").strip()
     kwargs = {}
     if threads:
         if not threads.isdigit() or int(threads) < 1:
-            raise ValueError(f"TIVBI_THREADS={threads!r} must be a positive integer")
+            raise InputError(f"TIVBI_THREADS={threads!r} must be a positive integer")
         kwargs["cpu_max_num_threads"] = int(threads)
     os.environ.setdefault("ENABLE_TAICHI_HEADER_PRINT", "0")
     import taichi as ti

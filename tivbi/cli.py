@@ -3,19 +3,19 @@
 Sub-commands are registered in :data:`COMMANDS`: name -> (help, module, function
 adding its arguments, function running it); modules are imported when the parser
 is built, so they keep their heavy imports inside the functions. Bad input exits
-with status 2 and a message naming the field, the value and what is accepted.
+with status 2 and a message naming the field, the value and what is accepted
+(:class:`tivbi.errors.InputError`); any other exception is a bug: its traceback
+is printed with a line saying so, exit status 1.
 """
 from __future__ import annotations
 
 import argparse
 import importlib
 import sys
+import traceback
 
 from tivbi import __version__
-
-
-class UsageError(ValueError):
-    """Bad user input: reported without a traceback, exit status 2."""
+from tivbi.errors import InputError
 
 
 COMMANDS: dict = {
@@ -80,9 +80,17 @@ def main(argv: list[str] | None = None) -> int:
     try:
         _, module, _, run = COMMANDS[args.command]
         return int(getattr(importlib.import_module(module), run)(args) or 0)
-    except (UsageError, ValueError) as exc:
+    except InputError as exc:
         print(f"tivbi {args.command}: error: {exc}", file=sys.stderr)
         return 2
+    except KeyboardInterrupt:
+        print(f"tivbi {args.command}: interrupted", file=sys.stderr)
+        return 130
+    except Exception:  # noqa: BLE001 - anything else is a bug: show it whole
+        traceback.print_exc()
+        print(f"tivbi {args.command}: this is a bug in tivbi {__version__}, not a problem with your input; "
+              "please report it with the traceback above", file=sys.stderr)
+        return 1
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -1,6 +1,8 @@
 """The user-facing commands over the pipeline: run, study, plot, presets."""
 from __future__ import annotations
 
+from tivbi.errors import InputError
+
 from pathlib import Path
 
 OVERRIDES = (
@@ -26,12 +28,12 @@ def add_run_arguments(p) -> None:
 
 
 def _parse_sets(items) -> dict:
-    from tivbi.vbi.case import tomllib
+    from tivbi.case import tomllib
 
     out = {}
     for item in items:
         if "=" not in item:
-            raise ValueError(f"--set {item!r}: use FIELD=VALUE, e.g. analysis.dt_s=0.001")
+            raise InputError(f"--set {item!r}: use FIELD=VALUE, e.g. analysis.dt_s=0.001")
         key, text = item.split("=", 1)
         try:
             out[key.strip()] = tomllib.loads(f"v = {text}")["v"]
@@ -42,7 +44,7 @@ def _parse_sets(items) -> dict:
 
 def build_case(args):
     from tivbi.presets.cases import ALIASES, case
-    from tivbi.vbi import Case
+    from tivbi.case import Case
 
     overrides = {}
     for flag, alias, _, _ in OVERRIDES:
@@ -51,20 +53,40 @@ def build_case(args):
             overrides[ALIASES[alias]] = value
     overrides.update(_parse_sets(args.set))
     base = Case.from_toml(args.case) if args.case else case(args.preset)
-    return base.replace(overrides) if overrides else base
+    built = base.replace(overrides) if overrides else base
+    _check_applies(args, built)
+    return built
+
+
+def _check_applies(args, built) -> None:
+    """Flags that would change nothing for this case are refused, not ignored."""
+    kind = built.bridge.kind
+    for flag, value in (("--h", args.h), ("--variant", args.variant)):
+        if value is not None and kind != "box-girder":
+            raise InputError(f"{flag} {value}: applies to box-girder bridges; this case's bridge.kind is {kind!r}")
+    if args.tracks is not None and (built.roughness.smooth or built.roughness.profile_csv is not None):
+        why = "the road is smooth (roughness.grade = none)" if built.roughness.smooth else \
+            "a measured profile (roughness.profile_csv) gives the tracks"
+        raise InputError(f"--tracks {args.tracks}: has no effect because {why}")
 
 
 def run(args) -> int:
     """`tivbi run`: one case end to end; prints the key numbers, writes the run folder."""
+    from tivbi import validate
+    from tivbi.io.run_folder import check_out_folder
     from tivbi.pipeline import run_case, snapshot_every, write_run_folder
 
     case = build_case(args)
     if args.frames < 0:
-        raise ValueError(f"--frames {args.frames}: must be >= 0")
+        raise InputError(f"--frames = {args.frames}: must be an integer >= 0 (0: no ParaView series)")
     if args.frames:
         case = snapshot_every(case, args.frames)
+    if args.out is None:
+        out = Path("runs") / validate.safe_name("case.name (the default --out is runs/CASE-NAME)", case.name)
+    else:
+        out = Path(args.out)
+    check_out_folder(out, "--out")  # before simulating: a bad --out fails in a second, not after the run
     result, summary = run_case(case, progress=True)
-    out = Path(args.out or Path("runs") / case.name)
     files = write_run_folder(result, summary, out, pvd=bool(args.frames))
     print(f"case {case.name}: {result.method}, {summary['n_steps']} steps of {summary['dt_s']:.2e} s, "
           f"{summary['n_modes']} modes below {summary['cutoff_hz']:.1f} Hz, {summary['n_dof']} DOF")
@@ -96,9 +118,13 @@ def study(args) -> int:
     from tivbi.response import design_code_table
     from tivbi.study import load_study, run_study
 
-    spec = load_study(args.study, samples=args.samples)
+    from tivbi.study.execute import check_study_folder
+
+    if args.workers < 1:
+        raise InputError(f"--workers = {args.workers}: must be an integer >= 1")
+    spec = load_study(args.study, samples=args.samples)  # validates every condition before any run
     executor = args.executor or ("dask" if args.scheduler else "processes" if args.workers > 1 else "serial")
-    out = Path(args.out or Path("studies") / spec.name)
+    out = check_study_folder(args.out or Path("studies") / spec.name, "--out")
     csv_path = run_study(spec, out, executor=executor, workers=args.workers, scheduler=args.scheduler)
     with open(csv_path) as f:
         rows = list(csv.DictReader(f))
@@ -126,7 +152,7 @@ def plot(args) -> int:
 
     path = Path(args.folder) / "summary.csv"
     if not path.is_file():
-        raise ValueError(f"folder {args.folder!r} has no summary.csv; run `tivbi study` first")
+        raise InputError(f"folder {args.folder!r} has no summary.csv; run `tivbi study` first")
     with open(path) as f:
         rows = list(csv.DictReader(f))
     for fig in plot_paper_figures(rows, Path(args.folder) / "figures", code_rows=design_code_table()):

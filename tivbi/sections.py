@@ -2,21 +2,17 @@
 by the mesh (sections per element) and the finite elements."""
 from __future__ import annotations
 
-import math
-from dataclasses import dataclass, fields
+from tivbi import validate
+from tivbi.errors import InputError
+
+from dataclasses import dataclass
 from typing import ClassVar
 
 
 def _check_positive(obj, names, allow_zero=()):
     for name in names:
-        value = getattr(obj, name)
-        ok = isinstance(value, (int, float)) and math.isfinite(value)
-        ok = ok and (value > 0 or (name in allow_zero and value == 0))
-        if not ok:
-            need = ">= 0" if name in allow_zero else "> 0"
-            raise ValueError(
-                f"{type(obj).__name__}.{name} = {value!r}: must be a finite number {need}"
-            )
+        validate.number(f"{type(obj).__name__}.{name}", getattr(obj, name), minimum=0.0,
+                        strict=name not in allow_zero)
 
 
 @dataclass(frozen=True)
@@ -34,7 +30,7 @@ class ShellSection:
         _check_positive(self, ("E", "t"))
         _check_positive(self, ("rho",), allow_zero=("rho",))
         if not (isinstance(self.nu, (int, float)) and -1.0 < self.nu < 0.5):
-            raise ValueError(f"ShellSection.nu = {self.nu!r}: must lie in (-1, 0.5)")
+            raise InputError(f"ShellSection.nu = {self.nu!r}: must lie in (-1, 0.5)")
 
     @property
     def G(self) -> float:
@@ -75,8 +71,3 @@ class TrussSection:
     def __post_init__(self):
         _check_positive(self, ("E", "A"))
         _check_positive(self, ("rho",), allow_zero=("rho",))
-
-
-def as_row(section) -> list[float]:
-    """The section's numbers in field order, as kernels take them."""
-    return [float(getattr(section, f.name)) for f in fields(section)]

@@ -2,10 +2,13 @@
 assembly, matrix-free operators, supports and solvers."""
 from tivbi.fem.model import ElementSet, Model
 from tivbi.sections import BeamSection, ShellSection, TrussSection
-from tivbi.fem.supports import DOF_NAMES, SingularModelError
+from tivbi.errors import SingularModelError
+from tivbi.fem.free_system import FreeSystem
+from tivbi.fem.supports import DOF_NAMES
 
 __all__ = [
     "Model",
+    "FreeSystem",
     "ElementSet",
     "ShellSection",
     "BeamSection",

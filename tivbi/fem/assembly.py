@@ -71,6 +71,11 @@ class BlockPattern:
             starts = np.searchsorted(slot[order], np.arange(self.n_blocks + 1)).astype(np.int32)
             self._kinds.append(_KindSlots(order, starts, nen))
 
+    def node_graph(self) -> sp.csr_matrix:
+        """(n, n) node adjacency: nonzero where two nodes share an element."""
+        data = np.ones(len(self.indices), dtype=np.int8)
+        return sp.csr_matrix((data, self.indices, self.indptr), shape=(self.n_nodes, self.n_nodes))
+
     def assemble(self, element_matrices: list[np.ndarray], node_diagonal=None) -> sp.csr_matrix:
         """Global matrix (6n x 6n, CSR) from element matrices (one (ne, 6 nen, 6 nen)
         array per connectivity, in the order given at construction), plus an optional

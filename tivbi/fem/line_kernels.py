@@ -5,7 +5,8 @@
   normal to the axis, local y = z x x.
 * truss: axial bar EA/L; no rotational stiffness or mass.
 
-``props`` rows: (kind, E, G, A, Iy, Iz, J, rho) with kind 0 = beam, 1 = truss.
+``props`` rows: ``layouts.LINE_PROPS`` (kind, E, G, A, Iy, Iz, J, rho), kind
+``layouts.BEAM`` or ``layouts.TRUSS``.
 Lumped beam rotary inertia, the same about all three axes (so the lumped mass
 stays diagonal in any frame): rho A (L / 2) L^2 / 12, the inertia of the half
 element as a rod. It keeps explicit steps from being limited by the rotations and
@@ -15,6 +16,7 @@ rotary inertia); torsional modes are not represented accurately by it.
 
 import taichi as ti
 
+from tivbi.fem.layouts import BEAM, LINE_PROPS as P
 from tivbi.fem.shell_kernels import to_global
 
 ND = 12
@@ -89,12 +91,12 @@ def line_stiffness(
         rot, length = line_frame(xe, up, e)
         for i, j in ti.ndrange(ND, ND):
             ke[e, i, j] = 0.0
-        young, area = props[e, 1], props[e, 3]
+        young, area = props[e, P.E], props[e, P.A]
         pair(ke, e, 0, 6, young * area / length)
-        if props[e, 0] == 0.0:
-            pair(ke, e, 3, 9, props[e, 2] * props[e, 6] / length)
-            bending_block(ke, e, ti.Vector([1, 5, 7, 11]), young * props[e, 5], length, 1.0)
-            bending_block(ke, e, ti.Vector([2, 4, 8, 10]), young * props[e, 4], length, -1.0)
+        if props[e, P.kind] == BEAM:
+            pair(ke, e, 3, 9, props[e, P.G] * props[e, P.J] / length)
+            bending_block(ke, e, ti.Vector([1, 5, 7, 11]), young * props[e, P.Iz], length, 1.0)
+            bending_block(ke, e, ti.Vector([2, 4, 8, 10]), young * props[e, P.Iy], length, -1.0)
         to_global(ke, e, rot, ti.Vector.zero(ti.f64, 2), 2)
 
 
@@ -111,9 +113,9 @@ def line_mass(
         rot, length = line_frame(xe, up, e)
         for i, j in ti.ndrange(ND, ND):
             me[e, i, j] = 0.0
-        rho, area = props[e, 7], props[e, 3]
+        rho, area = props[e, P.rho], props[e, P.A]
         mass = rho * area * length
-        is_beam = props[e, 0] == 0.0
+        is_beam = props[e, P.kind] == BEAM
         if lumped:
             for k in ti.static(range(3)):
                 me[e, k, k] = 0.5 * mass
@@ -126,7 +128,7 @@ def line_mass(
         else:
             if is_beam:
                 # axial and torsion: linear interpolation; bending: Hermite
-                polar = rho * (props[e, 4] + props[e, 5]) * length
+                polar = rho * (props[e, P.Iy] + props[e, P.Iz]) * length
                 for k in ti.static((0, 3)):
                     c = mass if k == 0 else polar
                     me[e, k, k] += c / 3.0

@@ -11,11 +11,13 @@ import numpy as np
 import scipy.sparse as sp
 
 from tivbi import backend
-from tivbi.fem import line_kernels, shell_kernels, solvers
+from tivbi.fem import layouts, line_kernels, shell_kernels, solvers
 from tivbi.fem.assembly import BlockPattern
 from tivbi.fem.operator import ElementOperator, dense_products
-from tivbi.sections import BeamSection, ShellSection, TrussSection, as_row
-from tivbi.fem.supports import DOF_NAMES, SingularModelError, check_rigid_body, dof_indices
+from tivbi.sections import BeamSection, ShellSection, TrussSection
+from tivbi.errors import InputError, SingularModelError
+from tivbi.fem.free_system import FreeSystem
+from tivbi.fem.supports import DOF_NAMES, check_connected_parts, dof_indices
 
 DRILLING_FACTOR = 0.1  # drilling penalty modulus / in-plane shear modulus G (see shell_kernels)
 
@@ -77,10 +79,10 @@ class Model:
     def __init__(self, nodes):
         nodes = np.array(nodes, dtype=float)
         if nodes.ndim != 2 or nodes.shape[1] != 3 or len(nodes) < 2:
-            raise ValueError(f"nodes: shape {nodes.shape} must be (n, 3) with n >= 2 (coordinates in m)")
+            raise InputError(f"nodes: shape {nodes.shape} must be (n, 3) with n >= 2 (coordinates in m)")
         bad = np.flatnonzero(~np.isfinite(nodes).all(axis=1))
         if len(bad):
-            raise ValueError(f"nodes: node {bad[0]} has non-finite coordinates {nodes[bad[0]].tolist()}")
+            raise InputError(f"nodes: node {bad[0]} has non-finite coordinates {nodes[bad[0]].tolist()}")
         nodes.flags.writeable = False
         self._nodes = nodes
         self._shells = _Group(4)
@@ -115,17 +117,17 @@ class Model:
     def _connectivity(self, ids, nen: int, what: str) -> np.ndarray:
         conn = np.asarray(ids)
         if conn.ndim != 2 or conn.shape[1] != nen or not np.issubdtype(conn.dtype, np.integer):
-            raise ValueError(f"{what}: shape {conn.shape} / dtype {conn.dtype} must be integer (e, {nen})")
+            raise InputError(f"{what}: shape {conn.shape} / dtype {conn.dtype} must be integer (e, {nen})")
         conn = conn.astype(np.int64)
         bad = np.flatnonzero(((conn < 0) | (conn >= self.n_nodes)).any(axis=1))
         if len(bad):
-            raise ValueError(
+            raise InputError(
                 f"{what}: element {bad[0]} has node ids {conn[bad[0]].tolist()} outside 0..{self.n_nodes - 1}"
             )
         s = np.sort(conn, axis=1)
         rep = np.flatnonzero((s[:, 1:] == s[:, :-1]).any(axis=1))
         if len(rep):
-            raise ValueError(f"{what}: element {rep[0]} repeats a node: {conn[rep[0]].tolist()}")
+            raise InputError(f"{what}: element {rep[0]} repeats a node: {conn[rep[0]].tolist()}")
         return conn
 
     def _changed(self):
@@ -134,7 +136,7 @@ class Model:
     def add_shells(self, quads, section: ShellSection, tag: str = "shell") -> None:
         """Add 4-node shells; ``quads`` (e, 4) node ids in cyclic order."""
         if not isinstance(section, ShellSection):
-            raise ValueError(f"add_shells: section must be a ShellSection, got {type(section).__name__}")
+            raise InputError(f"add_shells: section must be a ShellSection, got {type(section).__name__}")
         conn = self._connectivity(quads, 4, "add_shells")
         _check_quads(self._nodes, conn)
         self._shells.add(conn, section, tag)
@@ -144,21 +146,21 @@ class Model:
         """Add 2-node beams; ``up`` (3,) or (e, 3) sets the local z axis (deflection
         resisted by ``Iy``)."""
         if not isinstance(section, BeamSection):
-            raise ValueError(f"add_beams: section must be a BeamSection, got {type(section).__name__}")
+            raise InputError(f"add_beams: section must be a BeamSection, got {type(section).__name__}")
         conn = self._connectivity(lines, 2, "add_beams")
         axis = self._line_axes(conn, "add_beams")
         up = np.broadcast_to(np.asarray(up, dtype=float), (len(conn), 3)).copy()
         sin = np.linalg.norm(np.cross(axis, up), axis=1) / np.maximum(np.linalg.norm(up, axis=1), 1e-300)
         bad = np.flatnonzero(sin < 1e-6)
         if len(bad):
-            raise ValueError(f"add_beams: element {bad[0]}: up vector {up[bad[0]].tolist()} is parallel to its axis")
+            raise InputError(f"add_beams: element {bad[0]}: up vector {up[bad[0]].tolist()} is parallel to its axis")
         self._beams.add(conn, section, tag, up)
         self._changed()
 
     def add_trusses(self, lines, section: TrussSection, tag: str = "truss") -> None:
         """Add 2-node axial bars (tendons, links)."""
         if not isinstance(section, TrussSection):
-            raise ValueError(f"add_trusses: section must be a TrussSection, got {type(section).__name__}")
+            raise InputError(f"add_trusses: section must be a TrussSection, got {type(section).__name__}")
         conn = self._connectivity(lines, 2, "add_trusses")
         axis = self._line_axes(conn, "add_trusses")
         up = np.eye(3)[np.argmin(np.abs(axis), axis=1)]  # any vector off the axis: bars have no bending
@@ -170,13 +172,13 @@ class Model:
         length = np.linalg.norm(d, axis=1)
         bad = np.flatnonzero(length <= 1e-12 * max(np.ptp(self._nodes, axis=0).max(), 1e-300))
         if len(bad):
-            raise ValueError(f"{what}: element {bad[0]} has zero length (nodes {conn[bad[0]].tolist()})")
+            raise InputError(f"{what}: element {bad[0]} has zero length (nodes {conn[bad[0]].tolist()})")
         return d / length[:, None]
 
     def _node_ids(self, node_ids, what):
         ids = np.atleast_1d(np.asarray(node_ids))
         if ids.size and (not np.issubdtype(ids.dtype, np.integer) or ids.min() < 0 or ids.max() >= self.n_nodes):
-            raise ValueError(f"{what}: node ids must be integers in 0..{self.n_nodes - 1}")
+            raise InputError(f"{what}: node ids must be integers in 0..{self.n_nodes - 1}")
         return ids.astype(np.int64)
 
     def fix(self, node_ids, dofs="all") -> None:
@@ -189,7 +191,7 @@ class Model:
         """Elastic supports: springs to ground of ``stiffness`` (N/m or N m/rad)."""
         ids = self._node_ids(node_ids, "add_springs")
         if not (np.isfinite(stiffness) and stiffness > 0):
-            raise ValueError(f"add_springs: stiffness = {stiffness!r} must be finite and > 0")
+            raise InputError(f"add_springs: stiffness = {stiffness!r} must be finite and > 0")
         self._springs[np.ix_(ids, dof_indices(dofs))] += stiffness
         self._changed()
 
@@ -207,10 +209,9 @@ class Model:
             shells = self.shells
             ne = len(shells)
             xe = np.ascontiguousarray(self._nodes[shells.connectivity])
-            mat = np.array([as_row(s) for s in shells.sections]).reshape(-1, 4)[shells.section_index]
-            mat = np.ascontiguousarray(mat)
+            mat = np.ascontiguousarray(layouts.shell_material_rows(shells.sections)[shells.section_index])
             if which == "K":
-                out = (np.zeros((ne, 2 * shell_kernels.PACKED)), np.zeros((ne, 13)))
+                out = (np.zeros((ne, 2 * shell_kernels.PACKED)), np.zeros((ne, layouts.SHELL_GEOM.width)))
                 if ne:
                     shell_kernels.shell_stiffness(xe, mat, DRILLING_FACTOR, *out, np.zeros((ne, 16, 4)))
             else:
@@ -266,20 +267,17 @@ class Model:
         return [(conn, shell_products), (self._line_data()[0], dense_products(self._line_matrices(which)))]
 
     def _line_data(self):
+        """Beams then trusses: connectivity (e, 2), up vectors (e, 3), LINE_PROPS rows (e, 8)."""
         conns, ups, props = [], [], []
-        for kind, group in ((0.0, self._beams), (1.0, self._trusses)):
+        for kind, group in ((layouts.BEAM, self._beams), (layouts.TRUSS, self._trusses)):
             es = group.element_set()
             if not len(es):
                 continue
-            rows = []
-            for s in es.sections:
-                r = as_row(s)
-                rows.append([kind, *r] if kind == 0.0 else [kind, r[0], 1.0, r[1], 0, 0, 0, r[2]])
             conns.append(es.connectivity)
             ups.append(np.concatenate(group.extra))
-            props.append(np.array(rows)[es.section_index])
+            props.append(layouts.line_props_rows(es.sections, kind)[es.section_index])
         if not conns:
-            return np.zeros((0, 2), dtype=np.int64), np.zeros((0, 3)), np.zeros((0, 8))
+            return np.zeros((0, 2), dtype=np.int64), np.zeros((0, 3)), np.zeros((0, layouts.LINE_PROPS.width))
         return (
             np.concatenate(conns),
             np.ascontiguousarray(np.concatenate(ups)),
@@ -333,15 +331,28 @@ class Model:
     def _node_array(self, a, what) -> np.ndarray:
         a = np.asarray(a, dtype=float)
         if a.shape not in ((self.n_nodes, 6), (6 * self.n_nodes,)):
-            raise ValueError(f"{what}: shape {a.shape} must be ({self.n_nodes}, 6)")
+            raise InputError(f"{what}: shape {a.shape} must be ({self.n_nodes}, 6)")
         if not np.all(np.isfinite(a)):
-            raise ValueError(f"{what}: contains non-finite values")
+            raise InputError(f"{what}: contains non-finite values")
         return a.reshape(self.n_nodes, 6)
 
     # ---- supports and solvers --------------------------------------------
+    def system(self, backend: str | None = None) -> FreeSystem:
+        """The free-DOF system (numbering, reduced K and M, factorisations, modes);
+        one per solver backend, kept until the model changes."""
+        name = solvers.check_backend(backend or solvers.default_backend())
+        key = ("system", name)
+        if key not in self._cache:
+            self._cache[key] = FreeSystem(self, self.free_dofs(), name)
+        return self._cache[key]
+
     def free_dofs(self) -> np.ndarray:
-        """Flat indices of the DOFs that are solved for (not fixed, with stiffness)."""
+        """Flat indices of the DOFs that are solved for (not fixed, with stiffness).
+        Raises SingularModelError for a mechanism, a free rigid-body motion of the
+        model or of any part not connected to the rest."""
         if "free" not in self._cache:
+            if not (len(self.shells) or len(self.beams) or len(self.trusses)):
+                raise SingularModelError("model has no elements: add shells, beams or trusses before solving")
             diag = self.stiffness().diagonal().reshape(-1, 6)
             inactive = (diag == 0.0) & ~self._fixed
             used = np.zeros(self.n_nodes, dtype=bool)
@@ -351,55 +362,86 @@ class Model:
             if len(loose):
                 node, dof = loose[0]
                 raise SingularModelError(f"node {node} DOF {DOF_NAMES[dof]} has no stiffness (a mechanism)")
-            check_rigid_body(self._nodes, self._fixed, self._springs, inactive)
+            check_connected_parts(self._pattern().node_graph(), used, self._nodes, self._fixed, self._springs,
+                                  inactive, self._node_tags())
             self._cache["free"] = np.flatnonzero(~(self._fixed | inactive).ravel())
         return self._cache["free"]
 
-    def _reduced(self, a: sp.csr_matrix) -> sp.csr_matrix:
-        free = self.free_dofs()
-        return a[free][:, free]
-
-    def _factor(self):
-        if "lu" not in self._cache:
-            self._cache["Kff"] = self._reduced(self.stiffness())
-            self._cache["lu"] = solvers.factorize(self._cache["Kff"])
-        return self._cache["lu"], self._cache["Kff"]
+    def _node_tags(self) -> np.ndarray:
+        """A part tag per node (the first element tag that uses it; '' if none)."""
+        tags = np.full(self.n_nodes, "", dtype=object)
+        for es in (self.trusses, self.beams, self.shells):  # shells last: their tags win
+            if len(es):
+                tags[es.connectivity.ravel()] = np.repeat(np.asarray(es.tags, dtype=object), es.connectivity.shape[1])
+        return tags
 
     def factor_entries(self) -> int:
-        """Entries of the stiffness factorisation on the free DOFs (12 bytes each),
-        computing it if needed."""
-        lu, _ = self._factor()
-        return int(lu.L.nnz + lu.U.nnz)
+        """Entries of the stiffness factorisation on the free DOFs (12 bytes each)."""
+        return self.system().factor_entries()
 
     def solve_static(self, loads) -> np.ndarray:
         """Displacements (n, 6) under node loads (n, 6) (N and N m); fixed DOFs are zero."""
-        f = self._node_array(loads, "loads").ravel()
-        free = self.free_dofs()
-        lu, kff = self._factor()
-        u = np.zeros(6 * self.n_nodes)
-        u[free] = solvers.solve_checked(lu, kff, f[free])
-        return u.reshape(-1, 6)
+        return self.system().solve_static(self._node_array(loads, "loads"))
 
     def modes(self, k: int, lumped: bool = False):
         """Lowest ``k`` natural frequencies (Hz) and mass-normalised shapes (k, n, 6);
-        cached per (k, mass), so a repeated request returns the very same arrays."""
-
-        def compute():
-            free = self.free_dofs()
-            lu, kff = self._factor()
-            freqs, vec = solvers.lowest_modes(kff, self._reduced(self.mass(lumped)), int(k), lu)
-            shapes = np.zeros((len(freqs), 6 * self.n_nodes))
-            shapes[:, free] = vec
-            return freqs, shapes.reshape(len(freqs), self.n_nodes, 6)
-
-        return self.memo(("modes", int(k), bool(lumped)), compute)
-
-    def memo(self, key, compute):
-        """``compute()`` once per ``key``; kept until the model changes (derived data
-        such as modes, stable steps, flexibilities)."""
+        kept per (k, mass), so a repeated request returns the very same arrays."""
+        key = ("modes", int(k), bool(lumped))
         if key not in self._cache:
-            self._cache[key] = compute()
+            system = self.system()
+            freqs, vec = system.modes(k, lumped)
+            self._cache[key] = freqs, system.expand(vec)
         return self._cache[key]
+
+    # ---- stresses ---------------------------------------------------------
+    # (tivbi.fem.stress; conventions in docs/stresses.md). u: one displacement
+    # field (n, 6) / (6n,), or k of them (k, n, 6) / (k, 6n): a leading axis k.
+    def shell_resultants(self, u, at: str = "centre"):
+        """Shell stress resultants in each element's frame (``stress.ShellResultants``:
+        N (.., ne, 3) N/m, M (.., ne, 3) N m/m, Q (.., ne, 2) N/m, frames (ne, 3, 3)
+        rows = local x, y, z); at the element centres, or ``at="gauss"`` at the
+        2x2 Gauss points (an extra axis of 4 after the element axis)."""
+        from tivbi.fem import stress
+
+        return stress.shell_resultants(self, u, at)
+
+    def shell_stress(self, u, surface: str = "top", at: str = "centre", axes: str = "global") -> np.ndarray:
+        """Cauchy stress tensors (.., ne, 3, 3), Pa, at the shell centres on the
+        ``surface`` "top" (+t/2 along the element normal), "mid" or "bottom";
+        global axes (or ``axes="local"``: each element's frame); tension positive."""
+        from tivbi.fem import stress
+
+        return stress.shell_stress(self, u, surface, at, axes)
+
+    def stress_rows(self, elements, surface: str = "top", component: str = "sxx"):
+        """Linear rows of a centre stress of shell ``elements`` (m,): ``(dofs, weights)``
+        (m, 24) each with value = sum(weights * u_flat[dofs]); component: sxx syy
+        szz sxy sxz syz (global), s11 s22 s12 s13 s23 (element frame) or a
+        resultant Nxx Nyy Nxy Mxx Myy Mxy Qxz Qyz."""
+        from tivbi.fem import stress
+
+        return stress.stress_rows(self, elements, surface, component)
+
+    def beam_forces(self, u) -> np.ndarray:
+        """Section forces of the beams (.., n_beams, 2, 6) at ends 1, 2 in element
+        axes: N, Vy, Vz (N), T, My, Mz (N m), acting on the part before the section
+        (towards end 1) from the part beyond it; N > 0 tension."""
+        from tivbi.fem import stress
+
+        return stress.beam_forces(self, u)
+
+    def truss_forces(self, u) -> np.ndarray:
+        """Axial forces of the trusses (.., n_trusses), N, tension positive."""
+        from tivbi.fem import stress
+
+        return stress.truss_forces(self, u)
+
+    def nodal_average(self, values, tags=None, axis=None) -> np.ndarray:
+        """Area-weighted node averages of per-shell values (for display); NaN at
+        nodes without shells (of ``tags``)."""
+        from tivbi.fem import stress
+
+        return stress.nodal_average(self, values, tags, axis)
 
 
 def _check_quads(nodes: np.ndarray, conn: np.ndarray) -> None:
@@ -410,7 +452,7 @@ def _check_quads(nodes: np.ndarray, conn: np.ndarray) -> None:
     size2 = np.max(np.linalg.norm(p - p.mean(axis=1, keepdims=True), axis=2), axis=1) ** 2
     bad = np.flatnonzero(area2 <= 1e-10 * size2)
     if len(bad):
-        raise ValueError(f"add_shells: element {bad[0]} (nodes {conn[bad[0]].tolist()}) is degenerate (zero area)")
+        raise InputError(f"add_shells: element {bad[0]} (nodes {conn[bad[0]].tolist()}) is degenerate (zero area)")
     n = normal / area2[:, None]
     for a in range(4):
         e_next = p[:, (a + 1) % 4] - p[:, a]
@@ -418,7 +460,7 @@ def _check_quads(nodes: np.ndarray, conn: np.ndarray) -> None:
         corner = np.einsum("ij,ij->i", np.cross(e_prev, e_next), n)
         bad = np.flatnonzero(corner <= 0.0)
         if len(bad):
-            raise ValueError(
+            raise InputError(
                 f"add_shells: element {bad[0]} (nodes {conn[bad[0]].tolist()}) is inverted or "
                 f"self-intersecting at its corner {a}"
             )

@@ -21,6 +21,8 @@ components of the rotation vector.
 
 import taichi as ti
 
+from tivbi.fem.layouts import SHELL_GEOM, SHELL_MATERIAL
+
 GAUSS = 0.5773502691896257
 SHEAR_FACTOR = 5.0 / 6.0
 ND = 24
@@ -129,18 +131,18 @@ def shell_stiffness(
     geom: ti.types.ndarray(dtype=ti.f64, ndim=2),
     kinc: ti.types.ndarray(dtype=ti.f64, ndim=3),
 ):
-    """Local stiffness of quads xe (ne, 4, 3) with mat rows (E, nu, t, rho), as
+    """Local stiffness of quads xe (ne, 4, 3) with mat rows SHELL_MATERIAL, as
     two symmetric 12 x 12 blocks packed (upper triangle, see ``packed``) in
     kloc (ne, 156): membrane (u, v, theta_z per node) first, then bending (w,
-    theta_x, theta_y per node); in the element frame geom[e] = (R row-major,
-    z_1..z_4); kinc (ne, 16, 4) is scratch."""
+    theta_x, theta_y per node); in the element frame; geom[e] (SHELL_GEOM) =
+    R row-major and the node offsets z_0..z_3; kinc (ne, 16, 4) is scratch."""
     for e in range(xe.shape[0]):
         rot, xl, yl, zl = frame(xe, e)
         for i, j in ti.static(ti.ndrange(3, 3)):
-            geom[e, 3 * i + j] = rot[i, j]
+            geom[e, SHELL_GEOM.e1x + 3 * i + j] = rot[i, j]
         for a in ti.static(range(4)):
-            geom[e, 9 + a] = zl[a]
-        young, nu, t = mat[e, 0], mat[e, 1], mat[e, 2]
+            geom[e, SHELL_GEOM.z0 + a] = zl[a]
+        young, nu, t = mat[e, SHELL_MATERIAL.E], mat[e, SHELL_MATERIAL.nu], mat[e, SHELL_MATERIAL.t]
         shear_mod = young / (2.0 * (1.0 + nu))
         cm = young * t / (1.0 - nu * nu)
         cb = cm * t * t / 12.0
@@ -263,8 +265,10 @@ def shell_stiffness(
 
 @ti.func
 def geometry(geom: ti.template(), e):
-    rot = ti.Matrix([[geom[e, 3 * i + j] for j in ti.static(range(3))] for i in ti.static(range(3))])
-    zl = ti.Vector([geom[e, 9 + a] for a in ti.static(range(4))])
+    rot = ti.Matrix(
+        [[geom[e, SHELL_GEOM.e1x + 3 * i + j] for j in ti.static(range(3))] for i in ti.static(range(3))]
+    )
+    zl = ti.Vector([geom[e, SHELL_GEOM.z0 + a] for a in ti.static(range(4))])
     return rot, zl
 
 
@@ -343,7 +347,7 @@ def shell_mass(
     wavelength spans several elements change by O((h / wavelength)^2)."""
     for e in range(xe.shape[0]):
         rot, xl, yl, zl = frame(xe, e)
-        rho, t = mat[e, 3], mat[e, 2]
+        rho, t = mat[e, SHELL_MATERIAL.rho], mat[e, SHELL_MATERIAL.t]
         m = ti.Matrix.zero(ti.f64, 4, 4)
         for gp in ti.static(range(4)):
             xi = ti.static((-GAUSS, GAUSS, GAUSS, -GAUSS)[gp])

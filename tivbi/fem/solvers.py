@@ -1,32 +1,288 @@
-"""Static and generalized eigenvalue solvers on the free DOFs of a model."""
+"""Sparse direct factorisations of symmetric positive definite matrices, behind
+one interface (:class:`Factor`), and the eigen solver built on them.
+
+Backends, fastest first (:func:`backend_names` lists those installed here):
+
+* ``pardiso``: Intel MKL PARDISO (through the ``pypardiso`` package, which ships
+  MKL's ``mkl_rt``; x86-64 only), supernodal Cholesky of the upper triangle
+  (matrix type 2), METIS nested-dissection ordering. Each :class:`PardisoFactor`
+  owns its own PARDISO handle and frees the factor (phase -1) when it is garbage
+  collected. On the paper girder at 1.26 M DOF it factorises in about a tenth of
+  SuperLU's time and memory (benchmarks/results/dense_solvers.md).
+* ``superlu``: SciPy's SuperLU in symmetric mode (always there; the fallback).
+
+``TIVBI_SOLVER`` or the ``backend`` argument picks one; an unknown name is an
+InputError listing the accepted ones. ``TIVBI_THREADS`` (if set) caps the threads
+MKL uses in each PARDISO call (studies run one thread per worker).
+"""
 from __future__ import annotations
+
+import ctypes
+import os
+import weakref
+from typing import Protocol
 
 import numpy as np
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
-from tivbi.fem.supports import SingularModelError
+from tivbi.errors import InputError, ResourceError, SingularModelError
 
 
-def factorize(k_free: sp.spmatrix):
-    """Sparse LU of a symmetric positive definite matrix: SuperLU in symmetric mode
-    (minimum degree on A + A^T, diagonal pivots). On the paper girder at 23 k DOF
-    that is 6.6 M factor entries and 0.4 s, against 34 M and 5.8 s with SuperLU's
-    default COLAMD and partial pivoting. A singular matrix raises SingularModelError."""
-    try:
-        return spla.splu(sp.csc_matrix(k_free), permc_spec="MMD_AT_PLUS_A", diag_pivot_thresh=0.0,
-                         options=dict(SymmetricMode=True))
-    except RuntimeError as exc:
-        raise SingularModelError(
-            f"stiffness matrix is singular ({exc}): a mechanism is free; check supports and connectivity"
-        ) from exc
+class Factor(Protocol):
+    """A factorisation of a symmetric positive definite matrix A (n x n)."""
+
+    backend: str
+    n: int
+
+    def solve(self, rhs: np.ndarray) -> np.ndarray:
+        """A^-1 rhs for rhs (n,) or (n, k)."""
+
+    @property
+    def entries(self) -> int:
+        """Stored entries of the factor (its memory is about 12 bytes each)."""
 
 
-def solve_checked(lu, k_free: sp.spmatrix, f: np.ndarray) -> np.ndarray:
-    """Solve K u = f and check the residual (catches near-singular mechanisms)."""
-    u = lu.solve(f)
+def _singular(detail: str) -> SingularModelError:
+    return SingularModelError(
+        f"stiffness matrix is singular ({detail}): a mechanism is free; check supports and connectivity"
+    )
+
+
+# ---- SuperLU ------------------------------------------------------------------------
+class SuperLUFactor:
+    """SuperLU in symmetric mode (minimum degree on A + A^T, diagonal pivots). On the
+    paper girder at 23 k DOF that is 6.6 M factor entries and 0.4 s, against 34 M and
+    5.8 s with SuperLU's default COLAMD and partial pivoting."""
+
+    backend = "superlu"
+
+    def __init__(self, a: sp.spmatrix):
+        self.n = a.shape[0]
+        try:
+            self._lu = spla.splu(sp.csc_matrix(a, dtype=float), permc_spec="MMD_AT_PLUS_A",
+                                 diag_pivot_thresh=0.0, options=dict(SymmetricMode=True))
+        except RuntimeError as exc:
+            raise _singular(str(exc)) from exc
+        # A pivot that is not positive means A is not positive definite (a mechanism
+        # whose pivot rounding left negative): the Cholesky backends stop there too.
+        u = self._lu.U  # a copy: read what is needed and drop it
+        d = u.diagonal()
+        self._u_nnz = int(u.nnz)
+        del u
+        if not np.all(d > 0.0):
+            raise _singular(f"pivot {d[~(d > 0.0)][0]:.3g} is not positive")
+        self._entries: int | None = None
+
+    def solve(self, rhs: np.ndarray) -> np.ndarray:
+        return self._lu.solve(np.asarray(rhs, dtype=float))
+
+    @property
+    def entries(self) -> int:
+        if self._entries is None:
+            self._entries = int(self._lu.L.nnz) + self._u_nnz
+        return self._entries
+
+
+# ---- PARDISO (MKL) ------------------------------------------------------------------------
+_MKL: dict = {}
+
+
+def _mkl():
+    """(pardiso function, mkl_rt library) or None where MKL cannot be loaded.
+    ``pypardiso`` only finds the library here; the calls below are our own, so that
+    each factor keeps its handle and its 0-based index arrays (pypardiso copies and
+    1-bases the matrix indices and compares or hashes the whole matrix on every solve)."""
+    if "lib" not in _MKL:
+        _MKL["lib"] = None
+        try:
+            from pypardiso import PyPardisoSolver
+
+            lib = PyPardisoSolver().libmkl
+            vp = ctypes.c_void_p
+            fn = ctypes.CFUNCTYPE(None, *([vp] * 16))(("pardiso", lib))
+            local = lib.MKL_Set_Num_Threads_Local
+            local.argtypes, local.restype = [ctypes.c_int], ctypes.c_int
+            _MKL["lib"] = (fn, lib)
+        except Exception:  # no pypardiso, no MKL (aarch64), an old MKL: not offered
+            pass
+    return _MKL["lib"]
+
+
+_PARDISO_ERRORS = {
+    -1: "input inconsistent", -2: "not enough memory", -3: "reordering problem",
+    -4: "zero or negative pivot", -5: "unclassified internal error", -6: "reordering failed",
+    -7: "diagonal matrix is singular", -8: "32-bit integer overflow", -9: "not enough memory for OOC",
+    -10: "error opening OOC files", -11: "read/write error with OOC files", -12: "pardiso_64 needed",
+}
+
+
+def _threads() -> int:
+    """TIVBI_THREADS as an int, 0 where unset (MKL's own default)."""
+    t = os.environ.get("TIVBI_THREADS", "").strip()
+    if not t:
+        return 0
+    if not t.isdigit() or int(t) < 1:
+        raise InputError(f"TIVBI_THREADS={t!r} must be a positive integer")
+    return int(t)
+
+
+def _upper_csr(a: sp.spmatrix) -> sp.csr_matrix:
+    """Upper triangle (with the diagonal) of ``a`` as a CSR matrix with sorted int32
+    indices, without the COO copies of ``sp.triu`` (lean at 1 M DOF)."""
+    a = a.tocsr() if sp.issparse(a) else sp.csr_matrix(a)
+    if not a.has_sorted_indices:
+        a = a.copy()
+        a.sort_indices()
+    n = a.shape[0]
+    counts = np.diff(a.indptr)
+    rows = np.repeat(np.arange(n, dtype=np.int32), counts)
+    keep = a.indices >= rows
+    del rows
+    kept = np.add.reduceat(keep, a.indptr[:-1]) if n else np.zeros(0, dtype=np.int64)
+    kept[counts == 0] = 0  # reduceat of an empty row reads the next row's first entry
+    indptr = np.zeros(n + 1, dtype=np.int32)
+    np.cumsum(kept, out=indptr[1:])
+    return sp.csr_matrix((np.ascontiguousarray(a.data[keep], dtype=np.float64),
+                          a.indices[keep].astype(np.int32), indptr), shape=a.shape)
+
+
+def _release(fn, pt: np.ndarray, n: int, iparm: np.ndarray) -> None:
+    """PARDISO phase -1: free all memory of the handle ``pt``."""
+    if not pt.any():
+        return
+    i32 = lambda v: ctypes.byref(ctypes.c_int32(v))  # noqa: E731
+    dummy_i = np.zeros(2, dtype=np.int32)
+    dummy_d = np.zeros(2)
+    err = ctypes.c_int32(0)
+    fn(pt.ctypes.data, i32(1), i32(1), i32(2), i32(-1), i32(n), dummy_d.ctypes.data, dummy_i.ctypes.data,
+       dummy_i.ctypes.data, dummy_i.ctypes.data, i32(1), iparm.ctypes.data, i32(0), dummy_d.ctypes.data,
+       dummy_d.ctypes.data, ctypes.byref(err))
+    pt[:] = 0
+
+
+class PardisoFactor:
+    """MKL PARDISO Cholesky (real SPD, matrix type 2) of the upper triangle of A,
+    nested-dissection (METIS) ordering; factorised once (phase 12), solved many
+    times (phase 33, multi-RHS in one call). Owns its PARDISO handle; the factor is
+    freed (phase -1) when this object is garbage collected or :meth:`free` is called."""
+
+    backend = "pardiso"
+    MTYPE = 2
+
+    def __init__(self, a: sp.spmatrix, iparm: dict[int, int] | None = None):
+        lib = _mkl()
+        if lib is None:
+            raise InputError("solver = 'pardiso' is not available here (pypardiso / MKL not installed)")
+        self._fn, self._lib = lib
+        self.n = int(a.shape[0])
+        u = _upper_csr(a)
+        diag = u.diagonal()
+        if not np.all(diag > 0.0):
+            bad = int(np.flatnonzero(~(diag > 0.0))[0])
+            raise _singular(f"diagonal entry {bad} is {diag[bad]:.3g}")
+        # PARDISO reads a, ia, ja in the solve phase too: keep them with the factor
+        self._a, self._ia, self._ja = u.data, u.indptr, u.indices
+        self._pt = np.zeros(64, dtype=np.int64)
+        self._iparm = np.zeros(64, dtype=np.int32)
+        ip = self._iparm
+        ip[0] = 1            # iparm(1): our settings, not the defaults
+        ip[1] = 2            # iparm(2): METIS nested dissection
+        ip[7] = 0            # iparm(8): no iterative refinement (Cholesky of SPD)
+        ip[17] = -1          # iparm(18): report the factor's nonzeros
+        ip[26] = 0           # iparm(27): no matrix checker
+        ip[34] = 1           # iparm(35): 0-based indices
+        for i, v in (iparm or {}).items():  # PARDISO's 1-based numbering (tuning, tests)
+            ip[i - 1] = v
+        self._perm = np.zeros(1, dtype=np.int32)
+        self._finalizer = weakref.finalize(self, _release, self._fn, self._pt, self.n, ip)
+        self._call(12, np.zeros(1), np.zeros(1), 1)  # analysis + numerical factorisation
+        self._entries = int(ip[17])
+
+    def _call(self, phase: int, b: np.ndarray, x: np.ndarray, nrhs: int) -> None:
+        i32 = lambda v: ctypes.byref(ctypes.c_int32(v))  # noqa: E731
+        err = ctypes.c_int32(0)
+        threads = _threads()
+        prev = self._lib.MKL_Set_Num_Threads_Local(threads) if threads else None
+        try:
+            self._fn(self._pt.ctypes.data, i32(1), i32(1), i32(self.MTYPE), i32(phase), i32(self.n),
+                     self._a.ctypes.data, self._ia.ctypes.data, self._ja.ctypes.data, self._perm.ctypes.data,
+                     i32(nrhs), self._iparm.ctypes.data, i32(0), b.ctypes.data, x.ctypes.data,
+                     ctypes.byref(err))
+        finally:
+            if prev is not None:
+                self._lib.MKL_Set_Num_Threads_Local(prev)
+        code = err.value
+        if code == 0:
+            return
+        what = _PARDISO_ERRORS.get(code, "unknown error")
+        if code in (-4, -7):
+            raise _singular(f"PARDISO error {code}: {what} at equation {int(self._iparm[29])}")
+        if code in (-2, -9):
+            raise ResourceError(f"PARDISO error {code}: {what} (n = {self.n})")
+        raise RuntimeError(f"PARDISO error {code}: {what} (phase {phase}, n = {self.n})")
+
+    def solve(self, rhs: np.ndarray) -> np.ndarray:
+        b = np.asarray(rhs, dtype=np.float64)
+        if b.shape[:1] != (self.n,) or b.ndim > 2:
+            raise ValueError(f"rhs shape {b.shape} does not match the factor ({self.n}, k)")
+        if self._pt is None or not self._pt.any():
+            raise RuntimeError("PARDISO factor was freed")
+        nrhs = 1 if b.ndim == 1 else b.shape[1]
+        if nrhs == 0:
+            return np.zeros(b.shape)
+        b = np.asfortranarray(b)  # PARDISO: column-major n x nrhs
+        x = np.empty_like(b, order="F")
+        self._call(33, b, x, nrhs)
+        return x
+
+    @property
+    def entries(self) -> int:
+        return self._entries
+
+    def free(self) -> None:
+        """Free the factor now (it is freed anyway when this object is collected)."""
+        self._finalizer()
+
+
+# ---- registry ---------------------------------------------------------------------------
+#: every backend tivbi knows, fastest first; ``available`` says whether it is installed
+_ALL = {
+    "pardiso": (PardisoFactor, lambda: _mkl() is not None),
+    "superlu": (SuperLUFactor, lambda: True),
+}
+
+
+def backend_names() -> tuple[str, ...]:
+    """Backends that can be asked for here (installed), fastest first."""
+    return tuple(name for name, (_, available) in _ALL.items() if available())
+
+
+def default_backend() -> str:
+    """``TIVBI_SOLVER`` if set, else the first (fastest) installed backend."""
+    return os.environ.get("TIVBI_SOLVER", "").strip() or backend_names()[0]
+
+
+def check_backend(name: str) -> str:
+    """``name`` if it is an installed backend, else an InputError listing them."""
+    names = backend_names()
+    if name not in names:
+        extra = " (known but not installed here)" if name in _ALL else ""
+        raise InputError(f"solver = {name!r}{extra} (TIVBI_SOLVER or analysis.solver): accepted {', '.join(names)}")
+    return name
+
+
+def factorize(a: sp.spmatrix, backend: str | None = None) -> Factor:
+    """Factorise the SPD matrix ``a`` with ``backend`` (default :func:`default_backend`).
+    A singular matrix raises SingularModelError."""
+    return _ALL[check_backend(backend or default_backend())][0](a)
+
+
+def solve_checked(factor: Factor, a: sp.spmatrix, f: np.ndarray) -> np.ndarray:
+    """Solve A u = f and check the residual (catches near-singular mechanisms)."""
+    u = factor.solve(f)
     scale = np.linalg.norm(f)
-    resid = np.linalg.norm(k_free @ u - f)
+    resid = np.linalg.norm(a @ u - f)
     if not np.all(np.isfinite(u)) or (scale > 0 and resid > 1e-6 * scale):
         raise SingularModelError(
             f"static solution is not reliable (relative residual {resid / max(scale, 1e-300):.2e}): "
@@ -35,17 +291,17 @@ def solve_checked(lu, k_free: sp.spmatrix, f: np.ndarray) -> np.ndarray:
     return u
 
 
-def lowest_modes(k_free: sp.spmatrix, m_free: sp.spmatrix, count: int, lu=None):
-    """Lowest ``count`` eigenpairs of K x = w^2 M x by shift-invert Lanczos (shift 0).
+def lowest_modes(k_free: sp.spmatrix, m_free: sp.spmatrix, count: int, factor: Factor):
+    """Lowest ``count`` eigenpairs of K x = w^2 M x by shift-invert Lanczos (shift 0,
+    ``factor`` = K's factorisation).
 
     Returns (frequencies in Hz, mass-normalised vectors (count, nfree)); signs fixed
     so the largest entry of each vector is positive (deterministic).
     """
     nfree = k_free.shape[0]
     if not 1 <= count < nfree:
-        raise ValueError(f"modes: k = {count!r} must be between 1 and {nfree - 1} (free DOFs - 1)")
-    lu = lu if lu is not None else factorize(k_free)
-    op = spla.LinearOperator((nfree, nfree), matvec=lu.solve, dtype=float)
+        raise InputError(f"modes: k = {count!r} must be between 1 and {nfree - 1} (free DOFs - 1)")
+    op = spla.LinearOperator((nfree, nfree), matvec=factor.solve, dtype=float)
     v0 = np.cos(np.arange(nfree) * 0.7) + 1.5
     lam, vec = spla.eigsh(k_free, k=count, M=m_free, sigma=0.0, which="LM", OPinv=op, v0=v0)
     order = np.argsort(lam)

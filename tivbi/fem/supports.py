@@ -2,12 +2,13 @@
 from __future__ import annotations
 
 import numpy as np
+from scipy.sparse.csgraph import connected_components
+
+from tivbi.errors import InputError, SingularModelError
 
 DOF_NAMES = ("ux", "uy", "uz", "rx", "ry", "rz")
 
 
-class SingularModelError(ValueError):
-    """The model cannot be solved: a rigid-body motion or a mechanism is free."""
 
 
 def dof_indices(dofs) -> list[int]:
@@ -21,7 +22,7 @@ def dof_indices(dofs) -> list[int]:
         elif isinstance(d, (int, np.integer)) and not isinstance(d, bool) and 0 <= d < 6:
             out.append(int(d))
         else:
-            raise ValueError(f"dofs: {d!r} is not a DOF; use {', '.join(DOF_NAMES)}, 0-5 or 'all'")
+            raise InputError(f"dofs: {d!r} is not a DOF; use {', '.join(DOF_NAMES)}, 0-5 or 'all'")
     return sorted(set(out))
 
 
@@ -78,3 +79,25 @@ def check_rigid_body(nodes: np.ndarray, fixed: np.ndarray, springs: np.ndarray, 
         raise SingularModelError(
             f"supports leave {len(free)} rigid-body motion(s) free: {names}; fix more DOFs with Model.fix"
         )
+
+
+def check_connected_parts(graph, used: np.ndarray, nodes: np.ndarray, fixed: np.ndarray, springs: np.ndarray,
+                          inactive: np.ndarray, node_tags: np.ndarray) -> None:
+    """Raise SingularModelError if any connected part of the mesh (nodes linked by
+    elements, ``graph`` (n, n)) keeps a rigid-body motion free: a part not attached to
+    the rest or to the supports has zero-frequency modes and no static solution."""
+    n_parts, label = connected_components(graph, directed=False)
+    parts = np.unique(label[used])
+    for p in parts:
+        ids = np.flatnonzero(label == p)
+        try:
+            check_rigid_body(nodes[ids], fixed[ids], springs[ids], inactive[ids])
+        except SingularModelError as exc:
+            if len(parts) == 1:
+                raise
+            tags = sorted({str(t) for t in node_tags[ids] if t})
+            raise SingularModelError(
+                f"a part of {len(ids)} nodes (node {ids[0]} at {np.round(nodes[ids[0]], 3).tolist()} m, "
+                f"tags {', '.join(tags) or '-'}) is not connected to the rest of the model or its supports: "
+                f"{exc}"
+            ) from None

@@ -27,6 +27,8 @@ temporary file and renamed into place; the format follows the path's suffix.
 """
 from __future__ import annotations
 
+from tivbi.errors import InputError
+
 import math
 from pathlib import Path
 
@@ -54,7 +56,7 @@ def plot_history(result, path, impact=None) -> Path:
     """
     t = np.asarray(result.t_s, dtype=float)
     if impact is not None and np.shape(impact.t) != t.shape:
-        raise ValueError(f"impact: its record has {np.size(impact.t)} samples, the result {t.size}; "
+        raise InputError(f"impact: its record has {np.size(impact.t)} samples, the result {t.size}; "
                          "pass the impact factor of this result")
     fig, (ax,) = _figure(1, 1, 9.0, 4.2)
     ax.plot(t, 1e3 * result.midspan_deflection_m, lw=1.0, color="C0", label="dynamic (coupled simulation)")
@@ -83,7 +85,7 @@ def plot_filter(impact, path) -> Path:
     mu = max |high-pass| / max static. Returns the path written.
     """
     if impact.highpass_m is None:
-        raise ValueError(f"impact.method = {impact.method!r}: plot_filter needs a 'highpass' impact factor "
+        raise InputError(f"impact.method = {impact.method!r}: plot_filter needs a 'highpass' impact factor "
                          "(the method that filters)")
     t = np.asarray(impact.t, dtype=float)
     fig, (top, bottom) = _figure(2, 1, 9.0, 3.4, sharex=True)
@@ -135,9 +137,7 @@ def plot_contact_forces(result, path) -> Path:
 
 
 def _mark_span_crossing(ax, result) -> None:
-    from tivbi.vbi.bridge import first_span_m
-
-    x0, x1 = first_span_m(result.case.bridge)
+    x0, x1 = result.support_x_m[:2]
     wx = np.asarray(result.wheel_x_m, dtype=float)
     on = ((wx >= x0) & (wx <= x1)).any(axis=1)
     if not on.any():
@@ -239,7 +239,7 @@ def plot_codes(rows, code_rows, path) -> Path:
     table = _Table(rows, "plot_codes")
     code_rows = list(code_rows)
     if not code_rows:
-        raise ValueError("code_rows: empty; pass tivbi.response.design_code_table(...) rows")
+        raise InputError("code_rows: empty; pass tivbi.response.design_code_table(...) rows")
     labels, values, colors = [], [], []
     groups = table.groups(GRADE) if table.has(GRADE) else {None: table.rows}
     for k, (grade, members) in enumerate(groups.items()):
@@ -301,7 +301,7 @@ class _Table:
         self.rows = [dict(r) for r in rows]
         self.who = who
         if not self.rows:
-            raise ValueError(f"{who}: rows is empty; pass the rows of a study's summary.csv")
+            raise InputError(f"{who}: rows is empty; pass the rows of a study's summary.csv")
         self.columns = set().union(*(r.keys() for r in self.rows))
         self.require("impact_factor_mean", "impact_factor_max")
         self.conditions = sorted(c for c in self.columns if "." in c)
@@ -312,7 +312,7 @@ class _Table:
     def require(self, *columns: str) -> None:
         for c in columns:
             if c not in self.columns:
-                raise ValueError(f"{self.who}: rows have no column {c!r} (columns: {', '.join(sorted(self.columns))})")
+                raise InputError(f"{self.who}: rows have no column {c!r} (columns: {', '.join(sorted(self.columns))})")
 
     def number(self, row: dict, column: str) -> float:
         value = row.get(column, "")
@@ -321,7 +321,7 @@ class _Table:
         try:
             return float(value)
         except (TypeError, ValueError):
-            raise ValueError(f"{self.who}: column {column!r} = {value!r}: must be a number") from None
+            raise InputError(f"{self.who}: column {column!r} = {value!r}: must be a number") from None
 
     def values(self, column: str) -> list:
         """Distinct values of a condition column, in natural order (numbers numerically)."""

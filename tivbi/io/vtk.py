@@ -25,13 +25,20 @@
 default it is chosen so the largest displacement of the series is drawn as
 ``AUTO_SCALE_FRACTION`` of the model's largest dimension. ``scale=0`` writes the
 undeformed geometry, for ParaView's Warp By Vector on ``displacement_m``.
-Every file is written to a temporary name in ``folder`` and renamed into place.
+Every file is written to a temporary name in ``folder`` and renamed into place;
+frames of an earlier series of the same name that the new one does not list are
+deleted. (A kill midway can still leave the old ``.pvd`` beside some new frames;
+``tivbi run`` writes its whole run folder aside and moves it into place, see
+:mod:`tivbi.io.run_folder`.)
 """
 from __future__ import annotations
+
+from tivbi.errors import InputError
 
 import json
 import math
 import numbers
+import re
 import xml.etree.ElementTree as ET
 from pathlib import Path
 
@@ -48,24 +55,24 @@ def write_series(result, model, folder, name: str = "bridge", scale: float | Non
     """Write the snapshots of ``result`` on ``model`` as a ParaView series; returns the .pvd path.
 
     ``result``: a :class:`tivbi.vbi.Result` with snapshots (``output.snapshot_every > 0``);
-    ``model``: the :class:`tivbi.fem.Model` it ran on (``tivbi.vbi.bridge.bridge_model``);
+    ``model``: the :class:`tivbi.fem.Model` it ran on (``tivbi.pipeline.bridge_of(case.bridge).model``);
     ``name``: file-name stem; ``scale``: displacement magnification of the drawn
     geometry (dimensionless, >= 0; None: automatic, see the module doc).
     """
     from tivbi.vbi import DeckSurface
 
     if not result.snapshots:
-        raise ValueError("result.snapshots is empty: run the case with output.snapshot_every > 0 "
+        raise InputError("result.snapshots is empty: run the case with output.snapshot_every > 0 "
                          "(the number of time steps between full-field snapshots) to write a VTK series")
     if not isinstance(name, str) or not name or Path(name).name != name or name in (".", ".."):
-        raise ValueError(f"name = {name!r}: must be a plain file-name stem (no folders)")
+        raise InputError(f"name = {name!r}: must be a plain file-name stem (no folders)")
     times, fields = _snapshots(result, model)
     steps = _steps(result.t_s, times)
     if scale is None:
         scale = _auto_scale(model, fields)
     elif (isinstance(scale, bool) or not isinstance(scale, numbers.Real) or not math.isfinite(scale)
           or scale < 0.0):
-        raise ValueError(f"scale = {scale!r}: must be a finite displacement magnification >= 0, or None "
+        raise InputError(f"scale = {scale!r}: must be a finite displacement magnification >= 0, or None "
                          "(automatic)")
     scale = float(scale)
     cells, codes, part_names = _cells(model)
@@ -92,7 +99,18 @@ def write_series(result, model, folder, name: str = "bridge", scale: float | Non
     with atomic_path(pvd.with_name(pvd.name + ".json")) as tmp:
         tmp.write_text(json.dumps(side, indent=1) + "\n")
     _write_pvd(pvd, times, files, legend)
+    _remove_stale_frames(folder, name, files)
     return pvd
+
+
+def _remove_stale_frames(folder: Path, name: str, files) -> None:
+    """Delete frames of an earlier series of ``name`` in ``folder`` that the new one does
+    not list (an earlier run with more snapshots), so none is mistaken for this run's."""
+    keep = {f for pair in files for f in pair}
+    frame = re.compile(rf"^{re.escape(name)}_(wheels_)?\d+\.vtu$")
+    for path in folder.iterdir():
+        if frame.match(path.name) and path.name not in keep and path.is_file():
+            path.unlink(missing_ok=True)
 
 
 def _snapshots(result, model) -> tuple[list[float], list[np.ndarray]]:
@@ -100,13 +118,13 @@ def _snapshots(result, model) -> tuple[list[float], list[np.ndarray]]:
     for k, (t, u) in enumerate(result.snapshots):
         u = np.asarray(u, dtype=float)
         if u.shape != (model.n_nodes, 6):
-            raise ValueError(f"result.snapshots[{k}]: displacement shape {u.shape}; the model has "
+            raise InputError(f"result.snapshots[{k}]: displacement shape {u.shape}; the model has "
                              f"{model.n_nodes} nodes, so it must be ({model.n_nodes}, 6) — is this the "
                              "model the result ran on?")
         times.append(float(t))
         fields.append(u)
     if np.any(np.diff(times) <= 0.0):
-        raise ValueError(f"result.snapshots: times {times} s must be strictly increasing")
+        raise InputError(f"result.snapshots: times {times} s must be strictly increasing")
     return times, fields
 
 
@@ -120,7 +138,7 @@ def _steps(t_s, times) -> np.ndarray:
     bad = np.flatnonzero(np.abs(t_s[j] - times) > _TIME_RTOL * step)
     if len(bad):
         k = int(bad[0])
-        raise ValueError(f"result.snapshots[{k}]: time {times[k]!r} s is not one of result.t_s "
+        raise InputError(f"result.snapshots[{k}]: time {times[k]!r} s is not one of result.t_s "
                          f"(nearest {t_s[j[k]]!r} s)")
     return j
 
@@ -136,7 +154,7 @@ def _cells(model):
     lines = np.concatenate([model.beams.connectivity, model.trusses.connectivity]).reshape(-1, 2)
     tags = list(model.shells.tags) + list(model.beams.tags) + list(model.trusses.tags)
     if not tags:
-        raise ValueError("model: it has no shells, beams or trusses to draw")
+        raise InputError("model: it has no shells, beams or trusses to draw")
     table = PARTS + tuple(sorted(set(tags) - set(PARTS)))
     code = np.array([table.index(tag) for tag in tags], dtype=np.int32)
     nq = len(model.shells)

@@ -12,6 +12,9 @@ See ``docs/box_girder.md`` for the geometry, the defaults and the mesh scheme.
 """
 from __future__ import annotations
 
+from tivbi import validate
+from tivbi.errors import InputError
+
 import dataclasses
 import math
 from dataclasses import dataclass, field
@@ -37,12 +40,11 @@ FOLD_SNAP = 0.2
 
 def _require(cond: bool, owner: str, name: str, value, accepted: str) -> None:
     if not cond:
-        raise ValueError(f"{owner}.{name} = {value!r}: {accepted}")
+        raise InputError(f"{owner}.{name} = {value!r}: {accepted}")
 
 
 def _finite_positive(owner: str, name: str, value) -> None:
-    ok = isinstance(value, (int, float)) and math.isfinite(value) and value > 0
-    _require(ok, owner, name, value, "must be a positive finite number (SI units)")
+    validate.number(f"{owner}.{name}", value, minimum=0.0, strict=True)
 
 
 @dataclass(frozen=True)
@@ -277,11 +279,11 @@ class BoxGirder:
             "steel-bottom": {"bottom_material": STEEL_Q345, "bottom_thickness": 0.020, "height": 2.6},
         }
         if name not in base:
-            raise ValueError(f"variant = {name!r} is not one of {', '.join(VARIANTS)}")
+            raise InputError(f"variant = {name!r} is not one of {', '.join(VARIANTS)}")
         known = {f.name for f in dataclasses.fields(cls)}
         unknown = sorted(set(overrides) - known)
         if unknown:
-            raise ValueError(f"BoxGirder has no field(s) {unknown}; fields: {sorted(known)}")
+            raise InputError(f"BoxGirder has no field(s) {unknown}; fields: {sorted(known)}")
         return cls(**{**base[name], **overrides})
 
     # ---- derived geometry ----------------------------------------------------
@@ -372,7 +374,7 @@ def draped_tendons(girder: BoxGirder, area: float = 2.66e-3, y: float | None = N
     """
     xs = girder.diaphragm_x
     if len(xs) < 2:
-        raise ValueError(f"draped_tendons needs two or more diaphragms; the girder has {len(xs)}")
+        raise InputError(f"draped_tendons needs two or more diaphragms; the girder has {len(xs)}")
     d = girder.slab_spacing
     y = girder.web_bottom_y - 0.5 if y is None else float(y)
     z_support = -0.5 * d if z_support is None else float(z_support)
@@ -433,9 +435,9 @@ def mesh_box_girder(girder: BoxGirder, h: float, *, max_nodes: int = 5_000_000) 
         tendon_1, ...), node sets support_0, support_1, ... and the deck grid.
     """
     if not isinstance(girder, BoxGirder):
-        raise ValueError(f"girder = {girder!r}: must be a BoxGirder")
+        raise InputError(f"girder = {girder!r}: must be a BoxGirder")
     if not (isinstance(h, (int, float)) and math.isfinite(h) and h > 0):
-        raise ValueError(f"h = {h!r}: the element size must be a positive length in m")
+        raise InputError(f"h = {h!r}: the element size must be a positive length in m")
     g = girder
     x, o = _columns(g, h)
     nx = len(x)
@@ -453,7 +455,7 @@ def mesh_box_girder(girder: BoxGirder, h: float, *, max_nodes: int = 5_000_000) 
     extra[dia_col] = (n_in - 1) * n_w
     total = int(nx * base + extra.sum())
     if total > max_nodes:
-        raise ValueError(f"h = {h!r} m gives {total} nodes, more than max_nodes = {max_nodes}; use a larger h")
+        raise InputError(f"h = {h!r} m gives {total} nodes, more than max_nodes = {max_nodes}; use a larger h")
     off = np.concatenate([[0], np.cumsum(base + extra)[:-1]])[:, None]
     top = off + np.arange(n_t)
     bot = off + n_t + np.arange(n_b)
@@ -514,7 +516,7 @@ def mesh_box_girder(girder: BoxGirder, h: float, *, max_nodes: int = 5_000_000) 
             continue
         pick = row[np.argmin(np.abs(xyz[row, 1][None, :] - np.asarray(g.bearings_y)[:, None]), axis=1)]
         if len(np.unique(pick)) < len(pick):
-            raise ValueError(f"bearings_y = {g.bearings_y!r}: two bearings snap to the same node at h = {h!r} m; "
+            raise InputError(f"bearings_y = {g.bearings_y!r}: two bearings snap to the same node at h = {h!r} m; "
                              f"use a smaller h or bearings further apart")
         node_sets[f"support_{k}"] = pick
     return Mesh.from_tags(

@@ -18,13 +18,15 @@ Edge rules (an edge is a pair of nodes that are consecutive corners of a quad):
 """
 from __future__ import annotations
 
+from tivbi.errors import InputError
+
 from dataclasses import dataclass
 from typing import Mapping
 
 import numpy as np
 
 
-class MeshError(ValueError):
+class MeshError(InputError):
     """A mesh failed its checks; ``problems`` lists one message per problem."""
 
     def __init__(self, problems: list[str], limit: int = 20):
@@ -266,9 +268,9 @@ def check_mesh(mesh, *, tol: float = 1e-6, max_warp: float = 0.05) -> MeshQualit
         A :class:`MeshQuality` with edge counts per junction and quality measures.
     """
     if not (np.isfinite(tol) and tol > 0):
-        raise ValueError(f"tol = {tol!r} m must be a positive number")
+        raise InputError(f"tol = {tol!r} m must be a positive number")
     if not (np.isfinite(max_warp) and max_warp >= 0):
-        raise ValueError(f"max_warp = {max_warp!r} must be a number >= 0")
+        raise InputError(f"max_warp = {max_warp!r} must be a number >= 0")
     problems: list[str] = []
     if mesh.n_quads + mesh.n_lines == 0:
         raise MeshError(["the mesh has no elements"])

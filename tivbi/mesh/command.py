@@ -1,6 +1,8 @@
 """``tivbi mesh``: generate a box-girder mesh, check it and write it to a file."""
 from __future__ import annotations
 
+from tivbi.errors import InputError
+
 import argparse
 import dataclasses
 
@@ -19,45 +21,42 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def _float(text: str, what: str) -> float:
-    from tivbi.cli import UsageError
 
     try:
         return float(text)
     except ValueError:
-        raise UsageError(f"{what} = {text!r}: must be a number") from None
+        raise InputError(f"{what} = {text!r}: must be a number") from None
 
 
 def run(args: argparse.Namespace) -> int:
     """Build, check and write the mesh; print its size."""
     from pathlib import Path
-
-    from tivbi.cli import UsageError
     from tivbi.mesh import VARIANTS, BoxGirder, check_mesh, draped_tendons, mesh_box_girder, write_mesh
     from tivbi.mesh.io import FORMATS
 
     if args.variant not in VARIANTS:
-        raise UsageError(f"--variant = {args.variant!r}: must be one of {', '.join(VARIANTS)}")
+        raise InputError(f"--variant = {args.variant!r}: must be one of {', '.join(VARIANTS)}")
     out = Path(args.output)
     if out.suffix.lower() not in FORMATS:
-        raise UsageError(f"--output = {args.output!r}: the suffix must be one of {', '.join(FORMATS)}")
+        raise InputError(f"--output = {args.output!r}: the suffix must be one of {', '.join(FORMATS)}")
     numeric = sorted(f.name for f in dataclasses.fields(BoxGirder) if f.type in ("float", float))
     overrides = {}
     for item in args.overrides:
         key, sep, value = item.partition("=")
         if not sep or key not in numeric:
-            raise UsageError(f"--set {item!r}: expected FIELD=VALUE with FIELD one of {', '.join(numeric)}")
+            raise InputError(f"--set {item!r}: expected FIELD=VALUE with FIELD one of {', '.join(numeric)}")
         overrides[key] = _float(value, f"--set {key}")
     if args.spans is not None:
         overrides["spans"] = tuple(_float(s, "--spans") for s in args.spans.split(","))
     if not args.h > 0:
-        raise UsageError(f"--h = {args.h!r}: the element size must be a positive length in m")
+        raise InputError(f"--h = {args.h!r}: the element size must be a positive length in m")
     try:
         girder = BoxGirder.variant(args.variant, **overrides)
         if args.tendons:
             girder = dataclasses.replace(girder, tendons=draped_tendons(girder))
         mesh = mesh_box_girder(girder, args.h)
     except ValueError as exc:
-        raise UsageError(str(exc)) from None
+        raise InputError(str(exc)) from None
     quality = check_mesh(mesh)
     if out.parent and not out.parent.exists():
         out.parent.mkdir(parents=True)

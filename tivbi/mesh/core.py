@@ -10,6 +10,8 @@ builds a mesh from per-element strings.
 """
 from __future__ import annotations
 
+from tivbi.errors import InputError
+
 import dataclasses
 import types
 from dataclasses import dataclass, field
@@ -39,13 +41,13 @@ def spec_from_dict(data: Mapping) -> Spec:
     data = dict(data)
     kind = data.pop("kind", None)
     if kind not in _SPEC_KINDS:
-        raise ValueError(
+        raise InputError(
             f"section kind = {kind!r} is not one of {', '.join(sorted(_SPEC_KINDS))}"
         )
     cls = _SPEC_KINDS[kind]
     names = [f.name for f in dataclasses.fields(cls)]
     if sorted(data) != sorted(names):
-        raise ValueError(
+        raise InputError(
             f"{kind} section fields {sorted(data)} must be exactly {sorted(names)}"
         )
     return cls(**{k: float(v) for k, v in data.items()})
@@ -57,7 +59,7 @@ def _frozen(a, dtype, shape_tail, what: str) -> np.ndarray:
         if a.size == 0:
             a = a.reshape((0,) + shape_tail)
         else:
-            raise ValueError(f"{what} has shape {a.shape}; expected (n, {', '.join(map(str, shape_tail))})")
+            raise InputError(f"{what} has shape {a.shape}; expected (n, {', '.join(map(str, shape_tail))})")
     a.setflags(write=False)
     return a
 
@@ -65,7 +67,7 @@ def _frozen(a, dtype, shape_tail, what: str) -> np.ndarray:
 def _codes(names: Sequence[str], what: str) -> tuple[tuple[str, ...], np.ndarray]:
     arr = np.asarray(names, dtype=str)
     if arr.ndim != 1:
-        raise ValueError(f"{what} must be a 1-D sequence of names; got shape {arr.shape}")
+        raise InputError(f"{what} must be a 1-D sequence of names; got shape {arr.shape}")
     table, codes = np.unique(arr, return_inverse=True)
     return tuple(str(s) for s in table), codes
 
@@ -113,7 +115,7 @@ class Mesh:
                         ("line_part", len(self.lines)), ("line_section", len(self.lines))):
             a = _frozen(getattr(self, name), np.int16, (), name)
             if a.shape != (n,):
-                raise ValueError(f"{name} has shape {a.shape}; expected ({n},), one code per element")
+                raise InputError(f"{name} has shape {a.shape}; expected ({n},), one code per element")
             s(self, name, a)
         s(self, "part_names", tuple(str(p) for p in self.part_names))
         s(self, "section_names", tuple(str(p) for p in self.section_names))
@@ -122,14 +124,14 @@ class Mesh:
                                    (self.quad_section, self.section_names, "quad_section"),
                                    (self.line_section, self.section_names, "line_section")):
             if codes.size and (codes.min() < 0 or codes.max() >= len(table)):
-                raise ValueError(f"{what} codes must lie in [0, {len(table)}); got {codes.min()}..{codes.max()}")
+                raise InputError(f"{what} codes must lie in [0, {len(table)}); got {codes.min()}..{codes.max()}")
         s(self, "sections", types.MappingProxyType(dict(self.sections)))
         s(self, "node_sets", types.MappingProxyType(
             {str(k): _frozen(v, np.int64, (), f"node_sets[{k!r}]") for k, v in self.node_sets.items()}))
         if self.deck_grid is not None:
             g = _frozen(self.deck_grid, np.int64, None, "deck_grid")
             if g.ndim != 2:
-                raise ValueError(f"deck_grid must be 2-D (nx, ny); got shape {g.shape}")
+                raise InputError(f"deck_grid must be 2-D (nx, ny); got shape {g.shape}")
             s(self, "deck_grid", g)
         if self.junctions is not None:
             s(self, "junctions", frozenset(tuple(sorted(j)) for j in self.junctions))
@@ -153,7 +155,7 @@ class Mesh:
         for what, a, n in (("quad_parts", quad_parts, len(quads)), ("quad_sections", quad_sections, nq),
                            ("line_parts", line_parts, len(lines)), ("line_sections", line_sections, len(line_parts))):
             if len(a) != n:
-                raise ValueError(f"{what} has {len(a)} names; expected {n}, one per element")
+                raise InputError(f"{what} has {len(a)} names; expected {n}, one per element")
         used, part_codes = _codes(np.concatenate([quad_parts, line_parts]), "parts")
         part_names = PARTS + tuple(sorted(set(used) - set(PARTS)))
         part_codes = np.array([part_names.index(p) for p in used], np.int16)[part_codes]
@@ -187,7 +189,7 @@ class Mesh:
     # ---- tags ---------------------------------------------------------------
     def _part_code(self, part: str) -> int:
         if part not in self.part_names:
-            raise ValueError(f"part = {part!r} is not one of {', '.join(self.part_names)}")
+            raise InputError(f"part = {part!r} is not one of {', '.join(self.part_names)}")
         return self.part_names.index(part)
 
     def quads_of(self, part: str) -> np.ndarray:

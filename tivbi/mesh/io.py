@@ -19,6 +19,9 @@ properties then come from the ``sections`` argument.
 """
 from __future__ import annotations
 
+from tivbi import validate
+from tivbi.errors import CorruptFileError, InputError
+
 import json
 from pathlib import Path
 from typing import Mapping
@@ -41,7 +44,7 @@ def sidecar_path(path) -> Path:
 def _format_of(path: Path) -> str:
     fmt = FORMATS.get(path.suffix.lower())
     if fmt is None:
-        raise ValueError(f"mesh file {str(path)!r}: the suffix must be one of {', '.join(FORMATS)}")
+        raise InputError(f"mesh file {str(path)!r}: the suffix must be one of {', '.join(FORMATS)}")
     return fmt
 
 
@@ -98,8 +101,13 @@ def _read_sidecar(path: Path) -> dict:
     side = sidecar_path(path)
     if not side.exists():
         return {}
-    meta = json.loads(side.read_text())
-    if meta.get("format") != _FORMAT_TAG:
+    try:
+        meta = json.loads(side.read_text())
+    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
+        raise CorruptFileError(f"mesh sidecar {str(side)!r} (beside mesh file {str(path)!r}) cannot be read as "
+                               f"JSON: {exc}") from None
+    if not isinstance(meta, dict) or meta.get("format") != _FORMAT_TAG:
+        meta = meta if isinstance(meta, dict) else {}
         raise MeshError([f"{side}: not a tivbi mesh sidecar (format = {meta.get('format')!r})"])
     return meta
 
@@ -112,8 +120,31 @@ def _names(codes: np.ndarray, table, what: str, kind: str, key: str) -> np.ndarr
     return np.asarray(table, dtype=object)[codes].astype(str)
 
 
+def _read_raw(path: Path, field: str):
+    """meshio.read, with a missing, empty or unreadable file an InputError naming
+    ``field`` and the file (meshio itself prints and calls sys.exit on some)."""
+    import contextlib
+    import io
+
+    import meshio
+
+    path = validate.existing_file(field, path)
+    said = io.StringIO()
+    try:
+        with contextlib.redirect_stdout(said), contextlib.redirect_stderr(said):
+            return meshio.read(path)
+    except SystemExit:
+        reason = " ".join(said.getvalue().split()) or "meshio gave no reason"
+    except meshio.ReadError as exc:
+        reason = str(exc)
+    except Exception as exc:  # noqa: BLE001 - meshio's readers fail on a broken file in many ways
+        reason = f"{type(exc).__name__}: {exc}" if str(exc) else type(exc).__name__
+    raise CorruptFileError(f"{field} = {str(path)!r}: the file cannot be read as a mesh ({reason}); "
+                           "accepted: a mesh file meshio reads (.vtu, .msh, ...), whole") from None
+
+
 def read_mesh(path, sections: Mapping[str, Spec] | None = None, *, check: bool = True,
-              tol: float = 1e-6) -> Mesh:
+              tol: float = 1e-6, field: str = "bridge.mesh_path") -> Mesh:
     """Read a mesh written by :func:`write_mesh`, or a user's tagged quad mesh.
 
     Args:
@@ -122,11 +153,11 @@ def read_mesh(path, sections: Mapping[str, Spec] | None = None, *, check: bool =
         check: run :func:`tivbi.mesh.check_mesh` and raise :class:`MeshError`
             on a bad mesh (a quad with no section definition, say).
         tol: node coincidence tolerance for the check, m.
+        field: the input field that gave ``path``, named in errors (a missing,
+            empty or unreadable file is an InputError).
     """
-    import meshio
-
+    raw = _read_raw(path, field)
     path = Path(path)
-    raw = meshio.read(path)
     meta = _read_sidecar(path)
     kinds = [c.type for c in raw.cells]
     other = sorted({k for k in kinds if k not in ("quad", "line")})

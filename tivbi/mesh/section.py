@@ -17,6 +17,8 @@ Units: m, Pa, N, kg; frequencies in Hz.
 """
 from __future__ import annotations
 
+from tivbi.errors import InputError
+
 import math
 from dataclasses import dataclass
 
@@ -107,7 +109,7 @@ def beam_properties(girder: BoxGirder) -> BeamProperties:
 
 def _check_span(span: float) -> None:
     if not (isinstance(span, (int, float)) and math.isfinite(span) and span > 0):
-        raise ValueError(f"span = {span!r}: must be a positive length in m")
+        raise InputError(f"span = {span!r}: must be a positive length in m")
 
 
 def timoshenko_frequencies_hz(props: BeamProperties, span: float, n_modes: int = 2,
@@ -122,7 +124,7 @@ def timoshenko_frequencies_hz(props: BeamProperties, span: float, n_modes: int =
     """
     _check_span(span)
     if not (isinstance(n_modes, (int, np.integer)) and n_modes >= 1):
-        raise ValueError(f"n_modes = {n_modes!r}: must be an integer >= 1")
+        raise InputError(f"n_modes = {n_modes!r}: must be an integer >= 1")
     k = np.arange(1, n_modes + 1) * math.pi / span
     m, s, ei = props.mass_per_length, props.shear_stiffness, props.EI
     j = props.rotary_inertia if rotary_inertia else 0.0
@@ -138,5 +140,5 @@ def timoshenko_midspan_deflection(props: BeamProperties, span: float, load: floa
     point load ``load`` (N) at mid-span: P L^3 / (48 EI) + P L / (4 S)."""
     _check_span(span)
     if not (isinstance(load, (int, float)) and math.isfinite(load)):
-        raise ValueError(f"load = {load!r}: must be a finite force in N")
+        raise InputError(f"load = {load!r}: must be a finite force in N")
     return load * span ** 3 / (48.0 * props.EI) + load * span / (4.0 * props.shear_stiffness)

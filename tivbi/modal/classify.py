@@ -29,6 +29,8 @@ the sign changes of f (ignoring |f| < 10 % of its peak) plus one.
 """
 from __future__ import annotations
 
+from tivbi.errors import InputError
+
 from dataclasses import dataclass
 
 import numpy as np
@@ -130,7 +132,7 @@ class SectionFit:
         energy = fit["energy"]
         total = sum(energy.values())
         if not total > 0:
-            raise ValueError("classify: the mode shape has no translational motion")
+            raise InputError("classify: the mode shape has no translational motion")
         shares = {k: v / total for k, v in energy.items()}
         rigid = ("vertical", "lateral", "torsion")
         top = sorted(rigid, key=lambda k: -shares[k])

@@ -1,6 +1,8 @@
 """``tivbi modes`` and ``tivbi convergence``: modal table, mode files, mesh convergence."""
 from __future__ import annotations
 
+from tivbi.errors import InputError
+
 import argparse
 
 
@@ -27,19 +29,18 @@ def add_convergence_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def _check(args) -> None:
-    from tivbi.cli import UsageError
     from tivbi.mesh import VARIANTS
     from tivbi.presets import bridge_names
 
     if args.bridge not in bridge_names():
-        raise UsageError(f"--bridge = {args.bridge!r}: must be one of {', '.join(bridge_names())}")
+        raise InputError(f"--bridge = {args.bridge!r}: must be one of {', '.join(bridge_names())}")
     if args.variant not in VARIANTS:
-        raise UsageError(f"--variant = {args.variant!r}: must be one of {', '.join(VARIANTS)}")
+        raise InputError(f"--variant = {args.variant!r}: must be one of {', '.join(VARIANTS)}")
     if args.k < 1:
-        raise UsageError(f"--k = {args.k!r}: the number of modes must be >= 1")
+        raise InputError(f"--k = {args.k!r}: the number of modes must be >= 1")
     for h in getattr(args, "sizes", [getattr(args, "h", 1.0)]):
         if not h > 0:
-            raise UsageError(f"element size {h!r}: must be a positive length in m")
+            raise InputError(f"element size {h!r}: must be a positive length in m")
 
 
 def run_modes(args: argparse.Namespace) -> int:
@@ -84,9 +85,8 @@ def run_convergence(args: argparse.Namespace) -> int:
     try:
         conv = convergence_study(args.sizes, args.k, args.variant, args.bridge, progress=progress)
     except ValueError as exc:
-        from tivbi.cli import UsageError
 
-        raise UsageError(str(exc)) from None
+        raise InputError(str(exc)) from None
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     (out / "convergence.csv").write_text(conv.csv())

@@ -17,6 +17,8 @@ section; sizes from 0.5 down halve the spacing in every direction.
 """
 from __future__ import annotations
 
+from tivbi.errors import InputError
+
 import math
 import time
 from dataclasses import dataclass
@@ -95,10 +97,10 @@ def convergence_study(sizes=DEFAULT_SIZES, k: int = 3, variant: str = "corrugate
 
     sizes = np.array(sorted({float(h) for h in sizes}, reverse=True))
     if len(sizes) < 3 or not (sizes > 0).all():
-        raise ValueError(f"sizes = {sizes.tolist()}: give three or more positive element sizes (m)")
+        raise InputError(f"sizes = {sizes.tolist()}: give three or more positive element sizes (m)")
     ratios = sizes[-3:-1] / sizes[-2:]
     if abs(ratios[0] - ratios[1]) > 1e-6 * ratios[0]:
-        raise ValueError(f"sizes = {sizes.tolist()}: the three finest must have a common ratio "
+        raise InputError(f"sizes = {sizes.tolist()}: the three finest must have a common ratio "
                          f"(got {ratios.tolist()}) for the observed order")
     tables, dof, seconds = [], [], []
     for h in sizes:

@@ -10,6 +10,8 @@ PNGs are rendered with pyvista off screen (EGL/OSMesa; no display needed).
 """
 from __future__ import annotations
 
+from tivbi.errors import InputError
+
 import os
 from pathlib import Path
 
@@ -54,7 +56,7 @@ def write_modes_vtu(model: Model, table: ModalTable, path) -> Path:
 
     path = Path(path)
     if path.suffix.lower() != ".vtu":
-        raise ValueError(f"mode file {str(path)!r}: must end in .vtu")
+        raise InputError(f"mode file {str(path)!r}: must end in .vtu")
     blocks, _ = _cells(model)
     shapes = unit_shapes(table)
     point_data = {name: shapes[i] for i, name in enumerate(mode_names(table))}

@@ -11,6 +11,8 @@ reported is the load-weighted mean downward displacement of the loaded nodes
 """
 from __future__ import annotations
 
+from tivbi.errors import InputError
+
 from dataclasses import dataclass
 
 import numpy as np
@@ -38,7 +40,7 @@ def web_load(model: Model, x: float, web_tag: str = "web") -> WebLoad:
     shells = model.shells
     tagged = np.asarray(shells.tags, dtype=object) == web_tag
     if not tagged.any():
-        raise ValueError(f"web_load: the model has no shells tagged {web_tag!r}; tags: {sorted(set(shells.tags))}")
+        raise InputError(f"web_load: the model has no shells tagged {web_tag!r}; tags: {sorted(set(shells.tags))}")
     ids = np.unique(shells.connectivity[tagged])
     xs = model.nodes[ids, 0]
     x_col = xs[np.argmin(np.abs(xs - x))]
@@ -50,7 +52,7 @@ def web_load(model: Model, x: float, web_tag: str = "web") -> WebLoad:
         order = on[np.argsort(p[on, 2])]
         seg = np.linalg.norm(np.diff(p[order], axis=0), axis=1)
         if not len(seg):
-            raise ValueError(f"web_load: no web line at x = {x_col:g} m on the side y {'<' if sign < 0 else '>'} 0")
+            raise InputError(f"web_load: no web line at x = {x_col:g} m on the side y {'<' if sign < 0 else '>'} 0")
         trib = np.zeros(len(order))
         trib[:-1] += seg / 2
         trib[1:] += seg / 2

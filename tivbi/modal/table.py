@@ -9,6 +9,8 @@ mass that is free to move (below 1 for the girders: the support lines' share).
 """
 from __future__ import annotations
 
+from tivbi.errors import InputError
+
 from dataclasses import dataclass
 
 import numpy as np
@@ -88,7 +90,7 @@ def modal_table(model: Model, k: int = 10) -> ModalTable:
     """Lowest ``k`` modes of a supported model, their effective masses and kinds
     (the model keeps its stiffness factorisation for later solves)."""
     if not (isinstance(k, (int, np.integer)) and k >= 1):
-        raise ValueError(f"k = {k!r}: the number of modes must be an integer >= 1")
+        raise InputError(f"k = {k!r}: the number of modes must be an integer >= 1")
     return tabulate(model, *model.modes(int(k)))
 
 

@@ -14,11 +14,12 @@ from tivbi.presets.bridges import (
     build_bridge,
     paper_girder,
 )
+from tivbi.presets.case_bridge import CaseBridge, case_bridge
 from tivbi.presets.cases import case, case_names
 from tivbi.presets.from_mesh import model_from_mesh
 from tivbi.presets.stiffeners import Rib, Stiffeners
 
 __all__ = [
-    "case", "case_names", "bridge", "build_bridge", "bridge_names", "paper_girder", "Bridge", "DEFAULT_H",
+    "case", "case_names", "case_bridge", "CaseBridge", "bridge", "build_bridge", "bridge_names", "paper_girder", "Bridge", "DEFAULT_H",
     "PAPER_DIMENSIONS", "PAPER_STIFFENERS", "model_from_mesh", "Rib", "Stiffeners",
 ]

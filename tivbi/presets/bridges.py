@@ -15,11 +15,14 @@ variant's stiffeners (``Stiffeners()`` for none).
 """
 from __future__ import annotations
 
+from tivbi.errors import InputError
+
 from dataclasses import dataclass
 
 from tivbi.fem import Model
 from tivbi.mesh import VARIANTS, BoxGirder, Mesh, mesh_box_girder
-from tivbi.presets.from_mesh import model_from_mesh
+from tivbi.presets.from_mesh import BYTES_PER_DOF, model_from_mesh
+from tivbi.resources import check_memory
 from tivbi.presets.stiffeners import Rib, Stiffeners, add_stiffeners
 
 #: Calibrated departures from the BoxGirder defaults, m: inclined webs (1 : 5
@@ -69,7 +72,7 @@ def paper_girder(variant: str = "corrugated", **overrides) -> BoxGirder:
 
 def _check_name(name: str) -> None:
     if name not in _BRIDGES:
-        raise ValueError(f"bridge name = {name!r} is not one of {', '.join(_BRIDGES)}")
+        raise InputError(f"bridge name = {name!r} is not one of {', '.join(_BRIDGES)}")
 
 
 def build_bridge(name: str = "paper", h: float = DEFAULT_H, variant: str = "corrugated",
@@ -85,14 +88,24 @@ def build_bridge(name: str = "paper", h: float = DEFAULT_H, variant: str = "corr
     """
     _check_name(name)
     if variant not in VARIANTS:
-        raise ValueError(f"variant = {variant!r} is not one of {', '.join(VARIANTS)}")
+        raise InputError(f"variant = {variant!r} is not one of {', '.join(VARIANTS)}")
     if stiffeners is not None and not isinstance(stiffeners, Stiffeners):
-        raise ValueError(f"stiffeners = {stiffeners!r}: must be a tivbi.presets.Stiffeners")
+        raise InputError(f"stiffeners = {stiffeners!r}: must be a tivbi.presets.Stiffeners")
     girder = paper_girder(variant, **overrides)
     stiff = PAPER_STIFFENERS[variant] if stiffeners is None else stiffeners
+    low = estimated_dof(girder, h)
+    check_memory(f"the {name} girder at h = {h:g} m (at least {low:.3g} DOF)", BYTES_PER_DOF * low,
+                 "use a coarser mesh (a larger h)")
     mesh = add_stiffeners(mesh_box_girder(girder, h), stiff, girder.diaphragm_x)
     return Bridge(name=name, variant=variant, h=float(h), girder=girder, stiffeners=stiff, mesh=mesh,
                   model=model_from_mesh(mesh))
+
+
+def estimated_dof(girder: BoxGirder, h: float) -> float:
+    """A lower bound of the DOF of ``girder`` meshed at ``h`` (m), before meshing:
+    the 30 m paper girder has 23 424 DOF at h = 0.5 m and about 4x more per halving
+    (3.6-4x measured); scaled by length and by 0.8 to stay below the real count."""
+    return 0.8 * 23424.0 * (0.5 / min(float(h), 0.5)) ** 2 * sum(girder.spans) / 30.0
 
 
 def bridge(name: str = "paper", h: float = DEFAULT_H, variant: str = "corrugated", **overrides) -> Model:

@@ -1,9 +1,11 @@
 """Case presets: TOML files in tivbi/presets/cases/, with keyword overrides."""
 from __future__ import annotations
 
+from tivbi.errors import InputError
+
 from importlib import resources
 
-from tivbi.vbi.case import Case
+from tivbi.case import Case
 
 #: keyword -> dotted case field, for presets.case(name, **overrides)
 ALIASES = {
@@ -39,12 +41,12 @@ def case(name: str = "paper", **overrides) -> Case:
     """A preset case with overrides: aliases (speed_kmh, grade, tracks, seed, method,
     dt_s, h, variant, ...) or dotted fields passed as a dict in ``fields``."""
     if name not in case_names():
-        raise ValueError(f"case preset {name!r} is unknown; accepted: {', '.join(case_names())}")
+        raise InputError(f"case preset {name!r} is unknown; accepted: {', '.join(case_names())}")
     with resources.as_file(_folder() / f"{name}.toml") as path:
         base = Case.from_toml(path)
     dotted = dict(overrides.pop("fields", {}) or {})
     for key, value in overrides.items():
         if key not in ALIASES:
-            raise ValueError(f"case override {key!r} is unknown; accepted: {', '.join(sorted(ALIASES))}, fields=")
+            raise InputError(f"case override {key!r} is unknown; accepted: {', '.join(sorted(ALIASES))}, fields=")
         dotted[ALIASES[key]] = value
     return base.replace(dotted) if dotted else base

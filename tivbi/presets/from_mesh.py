@@ -17,6 +17,9 @@
 """
 from __future__ import annotations
 
+from tivbi.errors import InputError
+from tivbi.resources import check_memory
+
 import numpy as np
 
 from tivbi.fem import Model
@@ -33,7 +36,7 @@ def beam_up_vectors(nodes: np.ndarray, lines: np.ndarray) -> np.ndarray:
 def apply_supports(model: Model, supports) -> None:
     """Fix the support node sets (see the module notes); needs at least two lines."""
     if len(supports) < 2:
-        raise ValueError(f"supports: the mesh has {len(supports)} support line(s) (node sets support_0, "
+        raise InputError(f"supports: the mesh has {len(supports)} support line(s) (node sets support_0, "
                          f"support_1, ...); a girder needs two or more")
     for k, ids in enumerate(supports):
         model.fix(ids, ("ux", "uy", "uz") if k == 0 else ("uy", "uz"))
@@ -41,8 +44,19 @@ def apply_supports(model: Model, supports) -> None:
             model.fix(ids, ("rx",))
 
 
+#: peak memory of a coupled modal run per DOF of the girder model (bytes): element
+#: data, K and M, the stiffness factorisation, modes and the static correction,
+#: measured on the paper girder up to 1.26 M DOF (benchmarks/results/dense.md)
+BYTES_PER_DOF = 6000.0
+
+
 def model_from_mesh(mesh: Mesh) -> Model:
-    """Finite-element model of a tagged mesh, shells tagged by part, supports applied."""
+    """Finite-element model of a tagged mesh, shells tagged by part, supports applied.
+    A mesh whose model would not fit in memory (BYTES_PER_DOF per DOF) is refused
+    before anything is allocated."""
+    n_dof = 6 * len(mesh.nodes)
+    check_memory(f"a model of {n_dof} DOF ({len(mesh.quads)} shells)", BYTES_PER_DOF * n_dof,
+                 "use a coarser mesh (a larger bridge.h_m)")
     model = Model(mesh.nodes)
     for kind, conn, part, sec in (("quad", mesh.quads, mesh.quad_part, mesh.quad_section),
                                   ("line", mesh.lines, mesh.line_part, mesh.line_section)):
@@ -54,7 +68,7 @@ def model_from_mesh(mesh: Mesh) -> Model:
             tag, name = mesh.part_names[p], mesh.section_names[s]
             spec = mesh.sections.get(name)
             if spec is None:
-                raise ValueError(f"{kind} {int(np.flatnonzero(sel)[0])} (part {tag!r}) has section {name!r}, "
+                raise InputError(f"{kind} {int(np.flatnonzero(sel)[0])} (part {tag!r}) has section {name!r}, "
                                  f"which has no definition; defined: {sorted(mesh.sections)}")
             if spec.kind == "shell":
                 model.add_shells(conn[sel], spec, tag=tag)

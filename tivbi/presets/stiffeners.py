@@ -26,6 +26,9 @@ half a column spacing otherwise).
 """
 from __future__ import annotations
 
+from tivbi import validate
+from tivbi.errors import InputError
+
 import math
 from dataclasses import dataclass
 
@@ -37,10 +40,7 @@ PART = "stiffener"
 
 
 def _positive(owner: str, name: str, value, zero_ok: bool = False) -> None:
-    ok = isinstance(value, (int, float)) and math.isfinite(value) and (value > 0 or (zero_ok and value == 0))
-    if not ok:
-        raise ValueError(f"{owner}.{name} = {value!r}: must be a {'non-negative' if zero_ok else 'positive'} "
-                         f"finite length in m")
+    validate.number(f"{owner}.{name}", value, minimum=0.0, strict=not zero_ok, unit="m")
 
 
 @dataclass(frozen=True)
@@ -61,7 +61,7 @@ class Rib:
         _positive("Rib", "flange_width", self.flange_width, zero_ok=True)
         _positive("Rib", "flange_thickness", self.flange_thickness, zero_ok=True)
         if (self.flange_width > 0) != (self.flange_thickness > 0):
-            raise ValueError(f"Rib flange {self.flange_width!r} x {self.flange_thickness!r} m: give both or neither")
+            raise InputError(f"Rib flange {self.flange_width!r} x {self.flange_thickness!r} m: give both or neither")
 
     @property
     def area(self) -> float:
@@ -117,10 +117,10 @@ class Stiffeners:
         eta = tuple(float(e) for e in self.bottom_eta)
         object.__setattr__(self, "bottom_eta", eta)
         if any(not -1.0 < e < 1.0 for e in eta):
-            raise ValueError(f"Stiffeners.bottom_eta = {self.bottom_eta!r}: fractions of the bottom half-width "
+            raise InputError(f"Stiffeners.bottom_eta = {self.bottom_eta!r}: fractions of the bottom half-width "
                              f"must lie in (-1, 1) (the webs are at -1 and 1)")
         if eta and self.bottom_rib is None:
-            raise ValueError("Stiffeners.bottom_eta is given but bottom_rib is None: give the rib section")
+            raise InputError("Stiffeners.bottom_eta is given but bottom_rib is None: give the rib section")
 
     @property
     def empty(self) -> bool:
@@ -133,7 +133,7 @@ def _column_grid(mesh: Mesh, ids: np.ndarray, across: int, what: str) -> np.ndar
     ids = ids[np.lexsort((p[:, across], np.round(p[:, 0], 9)))]
     _, counts = np.unique(np.round(mesh.nodes[ids, 0], 9), return_counts=True)
     if np.ptp(counts) != 0:
-        raise ValueError(f"stiffeners: the {what} nodes do not form columns of equal size along x "
+        raise InputError(f"stiffeners: the {what} nodes do not form columns of equal size along x "
                          f"({counts.min()}..{counts.max()} per column); stiffeners need a structured box-girder mesh")
     return ids.reshape(len(counts), counts[0])
 
@@ -142,7 +142,7 @@ def _bay_targets(x_columns: np.ndarray, diaphragm_x: np.ndarray, spacing: float)
     """Column indices of stiffeners spaced evenly, at most ``spacing`` apart, inside
     every bay between diaphragms, and the largest pitch used (m)."""
     if len(diaphragm_x) < 2:
-        raise ValueError(f"stiffeners: need two or more diaphragms to bound the bays; got x = {diaphragm_x.tolist()}")
+        raise InputError(f"stiffeners: need two or more diaphragms to bound the bays; got x = {diaphragm_x.tolist()}")
     picks, pitch = [], 0.0
     for a, b in zip(diaphragm_x[:-1], diaphragm_x[1:]):
         n = math.ceil((b - a) / spacing - 1e-9)

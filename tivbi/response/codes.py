@@ -10,6 +10,9 @@ against the standards' own texts); the paper's own values for its 30 m,
 """
 from __future__ import annotations
 
+from tivbi import validate
+from tivbi.errors import InputError
+
 import math
 import numbers
 from typing import NamedTuple
@@ -65,9 +68,9 @@ def japan_jra(span_m: float, bridge_type: str = "steel", load: str = "T") -> flo
     """
     span = _positive(span_m, "span_m", "m")
     if bridge_type not in JRA_BRIDGE_TYPES:
-        raise ValueError(f"bridge_type = {bridge_type!r}: must be one of {', '.join(JRA_BRIDGE_TYPES)}")
+        raise InputError(f"bridge_type = {bridge_type!r}: must be one of {', '.join(JRA_BRIDGE_TYPES)}")
     if load not in JRA_LOADS:
-        raise ValueError(f"load = {load!r}: must be one of {', '.join(JRA_LOADS)} (T: vehicle load, L: lane load)")
+        raise InputError(f"load = {load!r}: must be one of {', '.join(JRA_LOADS)} (T: vehicle load, L: lane load)")
     if bridge_type == "steel" or load == "T":
         return 20.0 / (50.0 + span)
     if bridge_type == "rc":
@@ -85,7 +88,7 @@ def aashto_lrfd_2012(case: str = "other") -> float:
     Independent of span and frequency. Paper: close to 0.3 (0.33).
     """
     if case not in AASHTO_LRFD_CASES:
-        raise ValueError(f"case = {case!r}: must be one of {', '.join(AASHTO_LRFD_CASES)}")
+        raise InputError(f"case = {case!r}: must be one of {', '.join(AASHTO_LRFD_CASES)}")
     return AASHTO_LRFD_CASES[case]
 
 
@@ -108,7 +111,7 @@ def ohbdc_1991(axles: int) -> float:
     truck gives 0.30 (paper: close to 0.3).
     """
     if isinstance(axles, bool) or not isinstance(axles, numbers.Integral) or axles < 1:
-        raise ValueError(f"axles = {axles!r}: must be a whole number of axles >= 1")
+        raise InputError(f"axles = {axles!r}: must be a whole number of axles >= 1")
     if axles == 1:
         return 0.40
     if axles == 2:
@@ -141,7 +144,7 @@ def en_1991_2_as_quoted(effect: str) -> float:
     quoted, not computed from the code.
     """
     if effect not in EN_1991_2_AS_QUOTED:
-        raise ValueError(f"effect = {effect!r}: must be one of {', '.join(EN_1991_2_AS_QUOTED)}")
+        raise InputError(f"effect = {effect!r}: must be one of {', '.join(EN_1991_2_AS_QUOTED)}")
     return EN_1991_2_AS_QUOTED[effect]
 
 
@@ -174,7 +177,6 @@ def add_cli_arguments(parser) -> None:
 
 def run_cli(args) -> int:
     """``tivbi codes``: print every code's impact factor for one bridge."""
-    from tivbi.cli import UsageError
 
     span = _cli_number(args.span_m, "--span-m", "a span length in m, > 0")
     frequency = _cli_number(args.frequency_hz, "--frequency-hz", "a frequency in Hz, > 0")
@@ -183,7 +185,7 @@ def run_cli(args) -> int:
     except ValueError:
         axles = 0
     if axles < 1 or str(axles) != args.axles.strip():
-        raise UsageError(f"--axles = {args.axles!r}: must be a whole number of axles >= 1")
+        raise InputError(f"--axles = {args.axles!r}: must be a whole number of axles >= 1")
     rows = design_code_table(span, frequency, axles)
     print(f"Design-code impact factors: span {span:g} m ({span * FEET_PER_M:.1f} ft), "
           f"first frequency {frequency:g} Hz, {axles} axle{'s' if axles > 1 else ''}")
@@ -196,22 +198,15 @@ def run_cli(args) -> int:
 
 
 def _cli_number(text: str, option: str, accepted: str) -> float:
-    from tivbi.cli import UsageError
 
     try:
         x = float(text)
     except ValueError:
         x = math.nan
     if not (math.isfinite(x) and x > 0.0):
-        raise UsageError(f"{option} = {text!r}: must be {accepted}")
+        raise InputError(f"{option} = {text!r}: must be {accepted}")
     return x
 
 
 def _positive(value, name: str, unit: str) -> float:
-    try:
-        x = float(value)
-    except (TypeError, ValueError):
-        x = math.nan
-    if isinstance(value, bool) or not (math.isfinite(x) and x > 0.0):
-        raise ValueError(f"{name} = {value!r}: must be a positive finite number in {unit}")
-    return x
+    return validate.number(name, value, minimum=0.0, strict=True, unit=unit)

@@ -42,6 +42,8 @@ the padding; compare with ``"definition"``.
 """
 from __future__ import annotations
 
+from tivbi.errors import InputError
+
 import math
 import warnings
 from dataclasses import dataclass
@@ -105,7 +107,7 @@ def impact_factor(result, method: str = "highpass", cutoff_hz: float | str = DEF
     signals = []
     for name in ("t", "midspan_deflection_m", "static_midspan_deflection_m"):
         if not hasattr(result, name):
-            raise ValueError(f"result = {type(result).__name__} object: it has no attribute {name!r}; "
+            raise InputError(f"result = {type(result).__name__} object: it has no attribute {name!r}; "
                              "expected t, midspan_deflection_m and static_midspan_deflection_m")
         signals.append(getattr(result, name))
     return impact_factor_from_signals(*signals, method=method, cutoff_hz=cutoff_hz, order=order,
@@ -123,7 +125,7 @@ def impact_factor_from_signals(t, dynamic_m, static_m, method: str = "highpass",
     only. Raises ``ValueError`` naming the field, its value and what is accepted.
     """
     if method not in METHODS:
-        raise ValueError(f"method = {method!r}: must be one of {', '.join(METHODS)}")
+        raise InputError(f"method = {method!r}: must be one of {', '.join(METHODS)}")
     t, dynamic, static, fs_hz = _check_signals(t, dynamic_m, static_m)
     static_max = float(static.max())
     i_dyn = int(np.argmax(dynamic))
@@ -137,7 +139,7 @@ def impact_factor_from_signals(t, dynamic_m, static_m, method: str = "highpass",
     _check_order(order)
     if isinstance(cutoff_hz, str):
         if cutoff_hz != "auto":
-            raise ValueError(f"cutoff_hz = {cutoff_hz!r}: must be a frequency in Hz or 'auto'")
+            raise InputError(f"cutoff_hz = {cutoff_hz!r}: must be a frequency in Hz or 'auto'")
         cutoff, _, rule = auto_cutoff_hz(t, dynamic, static, order=order, bridge_frequency_hz=bridge_frequency_hz,
                                          auto_range_hz=auto_range_hz)
     else:
@@ -163,10 +165,10 @@ def zero_phase_highpass(dynamic_m, static_m, fs_hz: float, cutoff_hz: float, ord
     dynamic = np.asarray(dynamic_m, dtype=float)
     static = np.asarray(static_m, dtype=float)
     if dynamic.ndim != 1 or dynamic.shape != static.shape or dynamic.size < 3:
-        raise ValueError(f"dynamic_m, static_m: shapes {dynamic.shape}, {static.shape}; must be equal and 1-D "
+        raise InputError(f"dynamic_m, static_m: shapes {dynamic.shape}, {static.shape}; must be equal and 1-D "
                          "with at least 3 samples")
     if not (isinstance(fs_hz, (int, float)) and math.isfinite(fs_hz) and fs_hz > 0.0):
-        raise ValueError(f"fs_hz = {fs_hz!r}: must be a positive sampling frequency in Hz")
+        raise InputError(f"fs_hz = {fs_hz!r}: must be a positive sampling frequency in Hz")
     _check_order(order)
     cutoff_hz = _check_cutoff(cutoff_hz, fs_hz)
     sos = butter(order, cutoff_hz, btype="highpass", fs=fs_hz, output="sos")
@@ -231,7 +233,7 @@ def _jtg_j21(t, dynamic, i_peak: int, common: dict) -> ImpactFactor:
 
     f_dmax = float(dynamic[i_peak])
     if not f_dmax > 0.0:
-        raise ValueError(f"dynamic_m: its maximum is {f_dmax!r} m; method 'jtg-j21' needs a positive "
+        raise InputError(f"dynamic_m: its maximum is {f_dmax!r} m; method 'jtg-j21' needs a positive "
                          "(downward) peak deflection")
     valleys, _ = find_peaks(-dynamic, prominence=VALLEY_PROMINENCE * f_dmax)
     after, before = valleys[valleys > i_peak], valleys[valleys < i_peak]
@@ -240,13 +242,13 @@ def _jtg_j21(t, dynamic, i_peak: int, common: dict) -> ImpactFactor:
     elif before.size:
         i_valley = int(before[-1])
     else:
-        raise ValueError("dynamic_m: no vibration valley (local minimum with prominence >= "
+        raise InputError("dynamic_m: no vibration valley (local minimum with prominence >= "
                          f"{VALLEY_PROMINENCE:g} x the peak {f_dmax:.6g} m) around the peak; method 'jtg-j21' "
                          "needs an oscillating record")
     f_dmin = float(dynamic[i_valley])
     center = 0.5 * (f_dmax + f_dmin)
     if not center > 0.0:
-        raise ValueError(f"dynamic_m: the amplitude centre (f_dmax + f_dmin)/2 = {center!r} m at the peak must be "
+        raise InputError(f"dynamic_m: the amplitude centre (f_dmax + f_dmin)/2 = {center!r} m at the peak must be "
                          "positive for method 'jtg-j21'")
     return ImpactFactor(value=f_dmax / center - 1.0, peak_m=f_dmax, peak_time_s=float(t[i_peak]),
                         valley_m=f_dmin, valley_time_s=float(t[i_valley]), **common)
@@ -297,36 +299,36 @@ def _check_signals(t, dynamic_m, static_m):
         try:
             a = np.asarray(value, dtype=float)
         except (TypeError, ValueError):
-            raise ValueError(f"{name} = {value!r}: must be a 1-D array of numbers") from None
+            raise InputError(f"{name} = {value!r}: must be a 1-D array of numbers") from None
         if a.ndim != 1 or a.size < 3:
-            raise ValueError(f"{name}: shape {a.shape}; must be 1-D with at least 3 samples")
+            raise InputError(f"{name}: shape {a.shape}; must be 1-D with at least 3 samples")
         if not np.all(np.isfinite(a)):
             i = int(np.flatnonzero(~np.isfinite(a))[0])
-            raise ValueError(f"{name}[{i}] = {float(a[i])!r}: all samples must be finite")
+            raise InputError(f"{name}[{i}] = {float(a[i])!r}: all samples must be finite")
         arrays.append(a)
     t, dynamic, static = arrays
     for name, a in (("dynamic_m", dynamic), ("static_m", static)):
         if a.shape != t.shape:
-            raise ValueError(f"{name}: shape {a.shape}; must match t's shape {t.shape}")
+            raise InputError(f"{name}: shape {a.shape}; must match t's shape {t.shape}")
     dt = np.diff(t)
     if not np.all(dt > 0.0):
         i = int(np.flatnonzero(dt <= 0.0)[0])
-        raise ValueError(f"t[{i}:{i + 2}] = {t[i:i + 2].tolist()}: t must be strictly increasing")
+        raise InputError(f"t[{i}:{i + 2}] = {t[i:i + 2].tolist()}: t must be strictly increasing")
     step = (t[-1] - t[0]) / (t.size - 1)
     deviation = float(np.max(np.abs(dt - step)))
     if deviation > _UNIFORM_RTOL * step:
-        raise ValueError(f"t: time steps vary by up to {deviation:.3g} s around {step:.6g} s; "
+        raise InputError(f"t: time steps vary by up to {deviation:.3g} s around {step:.6g} s; "
                          f"t must be uniformly sampled (relative tolerance {_UNIFORM_RTOL:g})")
     static_max = float(static.max())
     if not static_max > 0.0:
-        raise ValueError(f"static_m: its maximum is {static_max!r} m; must be positive (downward deflection "
+        raise InputError(f"static_m: its maximum is {static_max!r} m; must be positive (downward deflection "
                          "under the static wheel loads)")
     return t, dynamic, static, 1.0 / step
 
 
 def _check_order(order) -> None:
     if isinstance(order, bool) or not isinstance(order, (int, np.integer)) or not 1 <= order <= 10:
-        raise ValueError(f"order = {order!r}: the Butterworth order must be an integer from 1 to 10")
+        raise InputError(f"order = {order!r}: the Butterworth order must be an integer from 1 to 10")
 
 
 def _check_cutoff(cutoff_hz, fs_hz: float) -> float:
@@ -334,9 +336,9 @@ def _check_cutoff(cutoff_hz, fs_hz: float) -> float:
     try:
         fc = float(cutoff_hz)
     except (TypeError, ValueError):
-        raise ValueError(f"cutoff_hz = {cutoff_hz!r}: must be a frequency in Hz or 'auto'") from None
+        raise InputError(f"cutoff_hz = {cutoff_hz!r}: must be a frequency in Hz or 'auto'") from None
     if not (math.isfinite(fc) and 0.0 < fc < nyquist):
-        raise ValueError(f"cutoff_hz = {cutoff_hz!r}: must be in (0, {nyquist:.6g}) Hz, the Nyquist frequency "
+        raise InputError(f"cutoff_hz = {cutoff_hz!r}: must be in (0, {nyquist:.6g}) Hz, the Nyquist frequency "
                          f"of this record (sampled at {fs_hz:.6g} Hz), or 'auto'")
     return fc
 
@@ -345,21 +347,21 @@ def _auto_range(auto_range_hz, bridge_frequency_hz, fs_hz: float) -> tuple[float
     try:
         lo, hi = (float(f) for f in auto_range_hz)
     except (TypeError, ValueError):
-        raise ValueError(f"auto_range_hz = {auto_range_hz!r}: must be two frequencies (low, high) in Hz") from None
+        raise InputError(f"auto_range_hz = {auto_range_hz!r}: must be two frequencies (low, high) in Hz") from None
     if not (math.isfinite(lo) and math.isfinite(hi) and 0.0 < lo < hi):
-        raise ValueError(f"auto_range_hz = {auto_range_hz!r}: must satisfy 0 < low < high (Hz)")
+        raise InputError(f"auto_range_hz = {auto_range_hz!r}: must satisfy 0 < low < high (Hz)")
     if bridge_frequency_hz is not None:
         try:
             f1 = float(bridge_frequency_hz)
         except (TypeError, ValueError):
             f1 = math.nan
         if not (math.isfinite(f1) and f1 > 0.0):
-            raise ValueError(f"bridge_frequency_hz = {bridge_frequency_hz!r}: must be a positive frequency in Hz "
+            raise InputError(f"bridge_frequency_hz = {bridge_frequency_hz!r}: must be a positive frequency in Hz "
                              "or None")
         hi = min(hi, AUTO_BELOW_BRIDGE_FREQUENCY * f1)
     hi = min(hi, AUTO_BELOW_NYQUIST * 0.5 * fs_hz)
     if not lo < hi:
-        raise ValueError(f"auto_range_hz = {auto_range_hz!r}: the scan range ends at {hi:.4g} Hz (bounded by "
+        raise InputError(f"auto_range_hz = {auto_range_hz!r}: the scan range ends at {hi:.4g} Hz (bounded by "
                          f"{AUTO_BELOW_BRIDGE_FREQUENCY:g} x bridge_frequency_hz = {bridge_frequency_hz!r} and "
                          f"{AUTO_BELOW_NYQUIST:g} x the Nyquist frequency {0.5 * fs_hz:.4g} Hz), at or below its "
                          f"low end {lo:.4g} Hz")

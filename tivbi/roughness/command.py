@@ -1,6 +1,8 @@
 """``tivbi roughness``: left/right roughness profiles per grade (a figure like Fig. 3)."""
 from __future__ import annotations
 
+from tivbi.errors import InputError
+
 import argparse
 
 
@@ -20,12 +22,11 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from tivbi.cli import UsageError
     from tivbi.roughness.plot import plot_grades
 
     grades = tuple(g.strip() for g in args.grades.split(",") if g.strip())
     if not grades:
-        raise UsageError(f"--grades={args.grades!r} names no class; accepted: A-H, comma-separated")
+        raise InputError(f"--grades={args.grades!r} names no class; accepted: A-H, comma-separated")
     plot_grades(grades, tracks=args.tracks, seed=args.seed, length_m=args.length_m, dx_m=args.dx_m,
                 path=args.out, track_m=args.track_m, patch_m=args.patch_m, n_harmonics=args.n_harmonics)
     print(f"wrote {args.out}")

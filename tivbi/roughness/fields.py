@@ -8,6 +8,9 @@ it (m, positive to the left of a vehicle driving towards +x), r upwards (m).
 """
 from __future__ import annotations
 
+from tivbi import validate
+from tivbi.errors import InputError
+
 from dataclasses import dataclass, field
 from numbers import Integral
 
@@ -30,20 +33,13 @@ between the tracks; 'surface': isotropic Gaussian surface r(x, y)."""
 def check_seed(seed) -> int:
     """A seed must be a non-negative integer (numpy.random.default_rng)."""
     if isinstance(seed, bool) or not isinstance(seed, Integral) or seed < 0:
-        raise ValueError(f"seed={seed!r} must be a non-negative integer")
+        raise InputError(f"seed={seed!r} must be a non-negative integer")
     return int(seed)
 
 
 def finite_number(name: str, value, positive: bool = False, nonnegative: bool = False) -> float:
-    """``value`` as a float, or ValueError naming ``name`` if not finite (or not > 0 / >= 0)."""
-    try:
-        v = float(value)
-    except (TypeError, ValueError):
-        raise ValueError(f"{name}={value!r} must be a number") from None
-    if not np.isfinite(v) or (positive and v <= 0.0) or (nonnegative and v < 0.0):
-        kind = "a positive" if positive else "a non-negative" if nonnegative else "a"
-        raise ValueError(f"{name}={value!r} must be {kind} finite number")
-    return v
+    """``value`` as a float, or InputError naming ``name`` if not finite (or not > 0 / >= 0)."""
+    return validate.number(name, value, minimum=0.0 if positive or nonnegative else None, strict=positive)
 
 
 def left_track_mask(y_m: np.ndarray, lane_center_m: float, track_m: float) -> np.ndarray:
@@ -55,7 +51,7 @@ def left_track_mask(y_m: np.ndarray, lane_center_m: float, track_m: float) -> np
     offset = y_m - lane_center_m
     bad = np.abs(offset) > track_m
     if np.any(bad):
-        raise ValueError(
+        raise InputError(
             f"y={float(np.asarray(y_m)[bad].flat[0])!r} m is more than track_m={track_m} m from "
             f"lane_center_m={lane_center_m}: a two-track model has tracks at "
             f"{lane_center_m} +/- {track_m / 2} m only; use tracks='surface' for several lanes"
@@ -98,7 +94,7 @@ class Roughness:
     def __post_init__(self) -> None:
         set_ = lambda name, value: object.__setattr__(self, name, value)  # noqa: E731
         if self.tracks not in TRACK_MODELS:
-            raise ValueError(f"tracks={self.tracks!r} is not a track model; accepted: {', '.join(TRACK_MODELS)}")
+            raise InputError(f"tracks={self.tracks!r} is not a track model; accepted: {', '.join(TRACK_MODELS)}")
         set_("seed", check_seed(self.seed))
         if self.gd0_m3 is None:
             psd = RoadPSD.from_grade(self.grade, waviness=self.waviness, n0_cpm=self.n0_cpm, band_cpm=self.band_cpm)
@@ -109,19 +105,19 @@ class Roughness:
         set_("psd_model", psd)
         set_("grade", None if self.grade is None else self.grade.upper())
         if isinstance(self.n_harmonics, bool) or not isinstance(self.n_harmonics, Integral) or self.n_harmonics < 16:
-            raise ValueError(f"n_harmonics={self.n_harmonics!r} must be an integer >= 16")
+            raise InputError(f"n_harmonics={self.n_harmonics!r} must be an integer >= 16")
         set_("track_m", finite_number("track_m", self.track_m, positive=True))
         set_("lane_center_m", finite_number("lane_center_m", self.lane_center_m))
         set_("patch_m", finite_number("patch_m", self.patch_m, nonnegative=True))
         if self.tracks == "coherent":
             if self.coherence is None:
                 if self.grade is None:
-                    raise ValueError("tracks='coherent' with grade=None needs coherence=LoheZeheleinCoherence(...)")
+                    raise InputError("tracks='coherent' with grade=None needs coherence=LoheZeheleinCoherence(...)")
                 set_("coherence", LoheZeheleinCoherence.for_grade(self.grade, psd.waviness))
             elif not isinstance(self.coherence, LoheZeheleinCoherence):
-                raise ValueError(f"coherence={self.coherence!r} must be a LoheZeheleinCoherence")
+                raise InputError(f"coherence={self.coherence!r} must be a LoheZeheleinCoherence")
         elif self.coherence is not None:
-            raise ValueError(f"coherence={self.coherence!r} applies to tracks='coherent' only, not {self.tracks!r}")
+            raise InputError(f"coherence={self.coherence!r} applies to tracks='coherent' only, not {self.tracks!r}")
         self._synthesise()
 
     def _synthesise(self) -> None:
@@ -167,10 +163,10 @@ class Roughness:
         x = np.asarray(x_m, dtype=float)
         y = np.asarray(0.0 if y_m is None else y_m, dtype=float)
         if y_m is None and self.tracks != "2d":
-            raise ValueError(f"tracks={self.tracks!r}: profile(x, y) needs y (m) to pick the track")
+            raise InputError(f"tracks={self.tracks!r}: profile(x, y) needs y (m) to pick the track")
         x, y = np.broadcast_arrays(x, y)
         if not (np.all(np.isfinite(x)) and np.all(np.isfinite(y))):
-            raise ValueError("x_m and y_m must be finite (m)")
+            raise InputError("x_m and y_m must be finite (m)")
         out = np.empty(x.shape)
         if self.tracks == "surface":
             n = self.frequencies_cpm
@@ -224,7 +220,7 @@ class Roughness:
         """
         n = np.asarray(n_cpm, dtype=float)
         if separation_m is not None and self.tracks != "surface":
-            raise ValueError(f"separation_m applies to tracks='surface' only, not {self.tracks!r}")
+            raise InputError(f"separation_m applies to tracks='surface' only, not {self.tracks!r}")
         if self.tracks == "2d":
             return np.ones_like(n)
         if self.tracks == "3d":

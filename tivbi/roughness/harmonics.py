@@ -11,6 +11,8 @@ tests); nothing is interpolated from a sampled profile.
 """
 from __future__ import annotations
 
+from tivbi.errors import InputError
+
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -43,7 +45,7 @@ class HarmonicSum:
     def __post_init__(self) -> None:
         c = np.asarray(self.coefficients, dtype=complex)
         if c.ndim != 1 or c.size < 2:
-            raise ValueError(f"coefficients must be a 1-D array of >= 2 values, got shape {c.shape}")
+            raise InputError(f"coefficients must be a 1-D array of >= 2 values, got shape {c.shape}")
         if c.size % 2:
             c = np.append(c, 0.0)  # even mode count; the extra harmonic has zero amplitude
         m = c.size

@@ -1,6 +1,9 @@
 """A measured two-track road profile (CSV columns: x, left, right, all in m)."""
 from __future__ import annotations
 
+from tivbi import validate
+from tivbi.errors import InputError
+
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -30,45 +33,60 @@ class MeasuredRoughness:
         arrays = [np.asarray(getattr(self, name), dtype=float) for name in ("x_m", "left_m", "right_m")]
         x, left, right = arrays
         if x.ndim != 1 or x.size < 2 or left.shape != x.shape or right.shape != x.shape:
-            raise ValueError(
+            raise InputError(
                 f"x_m, left_m, right_m must be 1-D of one length >= 2, got {x.shape}, {left.shape}, {right.shape}")
         if not all(np.all(np.isfinite(a)) for a in arrays):
-            raise ValueError("x_m, left_m and right_m must be finite (no NaN or inf)")
+            raise InputError("x_m, left_m and right_m must be finite (no NaN or inf)")
         if np.any(np.diff(x) <= 0.0):
             i = int(np.argmax(np.diff(x) <= 0.0))
-            raise ValueError(f"x_m must increase strictly: x[{i}]={x[i]} m, x[{i + 1}]={x[i + 1]} m")
+            raise InputError(f"x_m must increase strictly: x[{i}]={x[i]} m, x[{i + 1}]={x[i + 1]} m")
         for name, value in zip(("x_m", "left_m", "right_m"), arrays):
             object.__setattr__(self, name, value)
         object.__setattr__(self, "track_m", finite_number("track_m", self.track_m, positive=True))
         object.__setattr__(self, "lane_center_m", finite_number("lane_center_m", self.lane_center_m))
         object.__setattr__(self, "patch_m", finite_number("patch_m", self.patch_m, nonnegative=True))
         if self.patch_m >= x[-1] - x[0]:
-            raise ValueError(f"patch_m={self.patch_m} m must be shorter than the record ({x[-1] - x[0]} m)")
+            raise InputError(f"patch_m={self.patch_m} m must be shorter than the record ({x[-1] - x[0]} m)")
         dx = np.diff(x)
         cumulative = [np.concatenate([[0.0], np.cumsum(0.5 * dx * (r[1:] + r[:-1]))]) for r in (left, right)]
         object.__setattr__(self, "_integrals", tuple(cumulative))
 
     @classmethod
-    def from_csv(cls, path, **kwargs) -> "MeasuredRoughness":
-        """Read a CSV file with columns x, left, right (m); one header line is skipped."""
-        path = Path(path)
-        with path.open() as handle:
-            first = handle.readline()
+    def from_csv(cls, path, field: str = "roughness.profile_csv", **kwargs) -> "MeasuredRoughness":
+        """Read a CSV file with columns x, left, right (m); one header line is skipped.
+
+        A missing, empty or unreadable file, or one that is not such a table, is an
+        InputError naming ``field`` (the case field that gave the path) and the file."""
+        path = validate.existing_file(field, path)
+        where = f"{field} = {str(path)!r}"
         try:
-            [float(v) for v in first.split(",")]
-            skip = 0
-        except ValueError:
-            skip = 1
-        data = np.loadtxt(path, delimiter=",", skiprows=skip, ndmin=2)
+            with path.open() as handle:
+                first = handle.readline()
+            try:
+                [float(v) for v in first.split(",")]
+                skip = 0
+            except ValueError:
+                skip = 1
+            data = np.loadtxt(path, delimiter=",", skiprows=skip, ndmin=2)
+        except (ValueError, UnicodeDecodeError) as exc:
+            raise InputError(f"{where}: not a CSV table of numbers with columns x, left, right (m) and at most "
+                             f"one header line ({exc})") from None
+        except OSError as exc:
+            raise InputError(f"{where}: the file cannot be read ({exc.strerror or exc})") from None
+        if data.shape[0] == 0:
+            raise InputError(f"{where}: no data rows; expected columns x, left, right (m)")
         if data.shape[1] != 3:
-            raise ValueError(f"{path}: expected 3 columns (x, left, right) in m, found {data.shape[1]}")
-        return cls(data[:, 0], data[:, 1], data[:, 2], **kwargs)
+            raise InputError(f"{where}: expected 3 columns (x, left, right) in m, found {data.shape[1]}")
+        try:
+            return cls(data[:, 0], data[:, 1], data[:, 2], **kwargs)
+        except InputError as exc:
+            raise InputError(f"{where}: {exc}") from None
 
     def _check_range(self, x: np.ndarray) -> None:
         lo, hi = self.x_m[0] + 0.5 * self.patch_m, self.x_m[-1] - 0.5 * self.patch_m
         if x.size and (x.min() < lo or x.max() > hi):
             bad = x.min() if x.min() < lo else x.max()
-            raise ValueError(f"x={bad} m is outside the measured record [{lo}, {hi}] m")
+            raise InputError(f"x={bad} m is outside the measured record [{lo}, {hi}] m")
 
     def _integral(self, x: np.ndarray, track: int) -> np.ndarray:
         """Integral of the interpolated track from x_m[0] to x (m^2)."""

@@ -1,6 +1,8 @@
 """Roughness figures (matplotlib ``Figure`` objects, no pyplot: Agg when saved)."""
 from __future__ import annotations
 
+from tivbi.errors import InputError
+
 from pathlib import Path
 
 import numpy as np
@@ -54,9 +56,9 @@ def plot_grades(grades=("A", "B", "C"), *, tracks: str = "3d", seed: int = 7, le
     if isinstance(grades, str):
         grades = tuple(grades)
     if not grades:
-        raise ValueError("grades must name at least one ISO 8608 class")
+        raise InputError("grades must name at least one ISO 8608 class")
     if not (np.isfinite(length_m) and length_m > 0 and np.isfinite(dx_m) and 0 < dx_m <= length_m):
-        raise ValueError(f"length_m={length_m} and dx_m={dx_m} must satisfy 0 < dx_m <= length_m")
+        raise InputError(f"length_m={length_m} and dx_m={dx_m} must satisfy 0 < dx_m <= length_m")
     roads = [Roughness(grade=g, tracks=tracks, seed=seed + i, **roughness_options) for i, g in enumerate(grades)]
     x = np.arange(0.0, length_m + 0.5 * dx_m, dx_m)
     fig, axes = _new_axes(len(roads), 2.4)

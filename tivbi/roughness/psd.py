@@ -5,6 +5,9 @@ spatial frequency n in cycles/m, n0 = 0.1 cycles/m, w = 2, Gd in m^3 (m^2 per cy
 """
 from __future__ import annotations
 
+from tivbi import validate
+from tivbi.errors import InputError
+
 from dataclasses import dataclass
 
 import numpy as np
@@ -22,18 +25,12 @@ DEFAULT_BAND_CPM = (0.011, 2.83)
 def grade_gd0_m3(grade: str) -> float:
     """Geometric-mean Gd(n0) (m^3) of ISO 8608 class ``grade``: 16e-6 * 4^k for A, B, C, ..."""
     if not isinstance(grade, str) or len(grade) != 1 or grade.upper() not in GRADES:
-        raise ValueError(f"grade={grade!r} is not an ISO 8608 class; accepted: {', '.join(GRADES)}")
+        raise InputError(f"grade={grade!r} is not an ISO 8608 class; accepted: {', '.join(GRADES)}")
     return 16e-6 * 4.0 ** GRADES.index(grade.upper())
 
 
 def _positive(name: str, value: float) -> float:
-    try:
-        v = float(value)
-    except (TypeError, ValueError):
-        raise ValueError(f"{name}={value!r} must be a positive number") from None
-    if not np.isfinite(v) or v <= 0.0:
-        raise ValueError(f"{name}={value!r} must be a positive finite number")
-    return v
+    return validate.number(name, value, minimum=0.0, strict=True)
 
 
 def check_band(band_cpm) -> tuple[float, float]:
@@ -41,9 +38,9 @@ def check_band(band_cpm) -> tuple[float, float]:
     try:
         n1, n2 = (float(v) for v in band_cpm)
     except (TypeError, ValueError):
-        raise ValueError(f"band_cpm={band_cpm!r} must be two numbers (n1, n2) in cycles/m") from None
+        raise InputError(f"band_cpm={band_cpm!r} must be two numbers (n1, n2) in cycles/m") from None
     if not (np.isfinite(n1) and np.isfinite(n2) and 0.0 < n1 < n2):
-        raise ValueError(f"band_cpm={band_cpm!r} must satisfy 0 < n1 < n2 (cycles/m), both finite")
+        raise InputError(f"band_cpm={band_cpm!r} must satisfy 0 < n1 < n2 (cycles/m), both finite")
     return n1, n2
 
 
@@ -130,7 +127,7 @@ class LoheZeheleinCoherence:
         grade_gd0_m3(grade)
         key = grade.upper()
         if key not in LOHE_ZEHELEIN_PARAMETERS:
-            raise ValueError(
+            raise InputError(
                 f"grade={grade!r}: the Loehe-Zehelein coherence is published for classes "
                 f"{', '.join(LOHE_ZEHELEIN_PARAMETERS)} only; pass coherence="
                 "LoheZeheleinCoherence(omega_p_rad_m, p) explicitly or use tracks='3d'"

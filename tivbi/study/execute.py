@@ -1,25 +1,38 @@
 """Running a study: executors (serial, local processes, Dask), a resumable store
 of finished runs, and the per-condition summary.
 
-Every finished run is written at once to ``OUT/runs/<key>.h5`` (atomically); a
-re-run skips the keys already there, so an interrupted study loses nothing and
-finishes without recomputing. Runs are pure functions of their case; BLAS is
-pinned to one thread inside a run, so serial, process and Dask executors give
-bit-identical numbers.
+Every finished run is written at once to ``OUT/runs/<key>.h5`` (atomically), as
+it comes; a re-run skips the keys already there, so an interrupted study loses
+nothing and finishes without recomputing. The key (:func:`tivbi.study.spec.run_key`)
+covers the case and every study-level setting that changes the result (cutoff_hz,
+tivbi version, solver backend, arch), so a changed setting recomputes. A stored
+run that cannot be read is named in a warning, moved to ``OUT/runs/corrupt/``
+and recomputed. One study at a time writes a folder: ``OUT/runs/.lock`` (with
+the pid of its holder) is locked while it runs, and only the holder removes
+temporary files. Runs are pure functions of their case; BLAS is pinned to one
+thread inside a run, so serial, process and Dask executors give bit-identical
+numbers. When a run fails, no further runs start; those finished are saved and
+the error names the failed run.
 """
 from __future__ import annotations
+
+from tivbi.errors import CorruptFileError, InputError
 
 import csv
 import json
 import os
+import sys
 from pathlib import Path
 
 import numpy as np
 
+from tivbi import validate
 from tivbi.study.spec import Study, Task
 
 EXECUTORS = ("serial", "processes", "dask")
 STAT_FIELDS = ("impact_factor", "max_dynamic_deflection_m")
+#: what marks a folder as a study folder (one of them)
+STUDY_MARKERS = ("runs", "summary.csv", "study.h5")
 
 
 def run_task(payload: dict) -> dict:
@@ -27,12 +40,12 @@ def run_task(payload: dict) -> dict:
     from threadpoolctl import threadpool_limits
 
     from tivbi.pipeline import run_case
-    from tivbi.vbi import Case
+    from tivbi.case import Case
 
     with threadpool_limits(1):
         result, summary = run_case(Case.from_dict(payload["case"]), cutoff_hz=payload["cutoff_hz"])
     return {
-        **{k: payload[k] for k in ("key", "condition", "sample")},
+        **{k: payload[k] for k in ("key", "condition", "sample", "settings")},
         "summary": summary,
         "t_s": result.t_s,
         "midspan_deflection_m": result.midspan_deflection_m,
@@ -43,65 +56,202 @@ def run_task(payload: dict) -> dict:
 
 
 class RunStore:
-    """Finished runs of a study, one HDF5 file each under ``folder/runs``."""
+    """Finished runs of a study, one HDF5 file each under ``folder/runs``.
+
+    Reading needs nothing; writing (and removing temporary files) needs the lock:
+    ``with RunStore(out) as store: ...`` (or :meth:`acquire` / :meth:`release`)."""
 
     ARRAYS = ("t_s", "midspan_deflection_m", "static_midspan_deflection_m", "contact_forces_n")
+    LOCK = ".lock"
 
     def __init__(self, folder):
-        self.folder = Path(folder) / "runs"
+        self.out = Path(folder)
+        self.folder = self.out / "runs"
         self.folder.mkdir(parents=True, exist_ok=True)
+        self._lock_fd = None
 
+    # ---- lock --------------------------------------------------------------------------------------------
+    @property
+    def lock_path(self) -> Path:
+        return self.folder / self.LOCK
+
+    def acquire(self) -> "RunStore":
+        """Lock the store against a second writer; an InputError naming the lock
+        file and the pid of its holder if another process has it."""
+        if self._lock_fd is not None:
+            return self
+        path = self.lock_path
+        try:
+            import fcntl
+        except ModuleNotFoundError:  # not Linux/Unix: an exclusively created pid file
+            try:
+                fd = os.open(path, os.O_RDWR | os.O_CREAT | os.O_EXCL, 0o666)
+            except FileExistsError:
+                raise self._busy(path, " (if no such process runs, delete the lock file)") from None
+        else:
+            fd = os.open(path, os.O_RDWR | os.O_CREAT, 0o666)
+            try:
+                fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+            except OSError:
+                os.close(fd)
+                raise self._busy(path, "") from None
+            os.ftruncate(fd, 0)
+        os.write(fd, f"{os.getpid()}\n".encode())
+        os.fsync(fd)
+        self._lock_fd = fd
+        return self
+
+    def _busy(self, path: Path, hint: str) -> InputError:
+        try:
+            pid = path.read_text().strip() or "unknown"
+        except OSError:
+            pid = "unknown"
+        return InputError(f"--out = {str(self.out)!r}: the study folder is in use by another tivbi study "
+                          f"(pid {pid}; lock file {str(path)!r}){hint}; wait for it to finish or give "
+                          "another --out")
+
+    def release(self) -> None:
+        if self._lock_fd is None:
+            return
+        fd, self._lock_fd = self._lock_fd, None
+        try:
+            import fcntl
+        except ModuleNotFoundError:
+            os.close(fd)
+            self.lock_path.unlink(missing_ok=True)
+            return
+        os.ftruncate(fd, 0)  # the file stays (unlinking a flock'ed file races); the lock goes with the fd
+        fcntl.flock(fd, fcntl.LOCK_UN)
+        os.close(fd)
+
+    def __enter__(self) -> "RunStore":
+        return self.acquire()
+
+    def __exit__(self, *exc) -> None:
+        self.release()
+
+    def _need_lock(self, what: str) -> None:
+        if self._lock_fd is None:
+            raise RuntimeError(f"RunStore.{what} needs the store's lock (with RunStore(out) as store: ...)")
+
+    # ---- runs --------------------------------------------------------------------------------------------
     def path(self, key: str) -> Path:
         return self.folder / f"{key}.h5"
 
     def remove_partial(self) -> None:
-        """Delete temporary files a killed run left behind."""
+        """Delete temporary files a killed run left behind (the lock holder only:
+        another study's temporary files are its runs in progress)."""
+        self._need_lock("remove_partial")
         for tmp in self.folder.glob(".*.tmp"):
-            tmp.unlink()
+            tmp.unlink(missing_ok=True)
 
     def has(self, key: str) -> bool:
         return self.path(key).exists()
+
+    def usable(self, key: str, warn=None) -> bool:
+        """Whether run ``key`` is stored and readable. A stored run that cannot be read
+        is moved aside to ``runs/corrupt/`` with a warning line (``warn``, default
+        stderr) and counts as not stored, so it is computed again."""
+        if not self.has(key):
+            return False
+        try:
+            self.load(key)
+        except CorruptFileError as exc:
+            moved = self.quarantine(key)
+            (warn or _warn)(f"warning: {exc}; moved it to {moved} and computing the run again")
+            return False
+        return True
+
+    def quarantine(self, key: str) -> Path:
+        """Move the stored file of run ``key`` to ``runs/corrupt/`` (a free name); its new path."""
+        self._need_lock("quarantine")
+        src = self.path(key)
+        dest_dir = self.folder / "corrupt"
+        dest_dir.mkdir(exist_ok=True)
+        dest, n = dest_dir / src.name, 1
+        while dest.exists():
+            dest, n = dest_dir / f"{src.name}.{n}", n + 1
+        os.replace(src, dest)
+        return dest
 
     def save(self, record: dict) -> None:
         import h5py
 
         from tivbi.io.results import atomic_path, versions, write_histories
 
+        self._need_lock("save")
         with atomic_path(self.path(record["key"])) as tmp:
             with h5py.File(tmp, "w") as f:
-                attrs = {k: record[k] for k in ("key", "condition", "sample", "summary", "case")}
+                attrs = {k: record[k] for k in ("key", "condition", "sample", "summary", "case", "settings")}
                 write_histories(f, {k: record[k] for k in self.ARRAYS}, {**attrs, "versions": versions()})
 
     def load(self, key: str) -> dict:
+        """The stored run ``key``; a file that cannot be read (truncated, from another
+        program, another key) raises CorruptFileError naming it."""
         import h5py
 
         from tivbi.io.results import read_attrs
 
-        with h5py.File(self.path(key), "r") as f:
-            return {**read_attrs(f), **{k: f[k][()] for k in self.ARRAYS}}
+        path = self.path(key)
+        try:
+            with h5py.File(path, "r") as f:
+                record = {**read_attrs(f), **{k: f[k][()] for k in self.ARRAYS}}
+        except FileNotFoundError:
+            raise
+        except (OSError, KeyError, ValueError, TypeError, RuntimeError) as exc:
+            raise CorruptFileError(f"stored run {str(path)!r} cannot be read (truncated or not a tivbi run "
+                                   f"file: {type(exc).__name__}: {exc})") from None
+        if record.get("key") != key or not isinstance(record.get("summary"), dict):
+            raise CorruptFileError(f"stored run {str(path)!r} is not the run {key} (its key attribute is "
+                                   f"{record.get('key')!r})")
+        return record
 
 
-def _payloads(study: Study, tasks: list[Task]) -> list[dict]:
+def _warn(text: str) -> None:
+    print(text, file=sys.stderr, flush=True)
+
+
+def _payloads(tasks: list[Task]) -> list[dict]:
     return [{"key": t.key, "condition": t.condition, "sample": t.sample, "case": t.case.to_dict(),
-             "cutoff_hz": study.cutoff_hz} for t in tasks]
+             "cutoff_hz": t.cutoff_hz, "settings": t.settings} for t in tasks]
 
+
+# Executors yield (payload, record, None) for a finished run and (payload, None, exception) for a failed
+# one. After the first failure they start no further runs, but still yield those already running.
 
 def _serial(payloads):
     for p in payloads:
-        yield run_task(p)
+        try:
+            record = run_task(p)
+        except Exception as exc:  # noqa: BLE001 - reported by run_study with the run named
+            yield p, None, exc
+            return
+        yield p, record, None
 
 
 def _processes(payloads, workers: int):
     import multiprocessing
-    from concurrent.futures import ProcessPoolExecutor, as_completed
+    from concurrent.futures import CancelledError, ProcessPoolExecutor, as_completed
 
     saved = os.environ.get("TIVBI_THREADS")
     os.environ["TIVBI_THREADS"] = "1"  # workers share the cores
     try:
         with ProcessPoolExecutor(max_workers=workers, mp_context=multiprocessing.get_context("spawn")) as pool:
-            futures = [pool.submit(run_task, p) for p in payloads]
+            futures = {pool.submit(run_task, p): p for p in payloads}
+            failed = False
             for fut in as_completed(futures):
-                yield fut.result()
+                try:
+                    record = fut.result()
+                except CancelledError:
+                    continue
+                except Exception as exc:  # noqa: BLE001
+                    if not failed:
+                        failed = True
+                        for other in futures:
+                            other.cancel()  # those not started; running ones finish and are saved
+                    yield futures[fut], None, exc
+                    continue
+                yield futures[fut], record, None
     finally:
         if saved is None:
             os.environ.pop("TIVBI_THREADS", None)
@@ -120,46 +270,97 @@ def _dask(payloads, workers: int, scheduler: str | None):
                                env={"TIVBI_THREADS": "1"}, dashboard_address=None)
         client = Client(cluster)
     try:
-        futures = [client.submit(run_task, p, pure=False) for p in payloads]
-        for fut in as_completed(futures):
-            yield fut.result()
+        futures = {}
+        for p in payloads:
+            futures[client.submit(run_task, p, pure=False)] = p
+        failed = False
+        for fut in as_completed(list(futures)):
+            if fut.cancelled():
+                continue
+            try:
+                record = fut.result()
+            except Exception as exc:  # noqa: BLE001
+                if fut.cancelled():
+                    continue
+                if not failed:
+                    failed = True
+                    client.cancel([f for f in futures if not f.done()])
+                yield futures[fut], None, exc
+                continue
+            yield futures[fut], record, None
     finally:
         client.close()
         if cluster is not None:
             cluster.close()
 
 
+def check_study_folder(out, field: str = "--out") -> Path:
+    """``out`` as a Path if a study may write there: writable (or creatable), and new,
+    empty or a study folder already (it holds runs/, summary.csv or study.h5)."""
+    out = validate.writable_folder(field, out)
+    if out.is_dir() and any(out.iterdir()) and not any((out / m).exists() for m in STUDY_MARKERS):
+        raise InputError(f"{field} = {str(out)!r} is a folder that is not empty and not a tivbi study folder "
+                         f"(it has none of {', '.join(STUDY_MARKERS)}); give a new or empty folder, or an "
+                         "earlier study's folder to resume it")
+    return out
+
+
 def run_study(study: Study, out, executor: str = "serial", workers: int = 2, scheduler: str | None = None,
               progress: bool = True) -> Path:
     """Run (or finish) ``study`` into folder ``out``; returns the summary.csv path."""
-    if executor not in EXECUTORS:
-        raise ValueError(f"executor = {executor!r}: accepted {', '.join(EXECUTORS)}")
-    if not isinstance(workers, int) or workers < 1:
-        raise ValueError(f"workers = {workers!r}: must be an integer >= 1")
-    out = Path(out)
-    store = RunStore(out)
-    store.remove_partial()
-    tasks = study.tasks()
-    todo = [t for t in tasks if not store.has(t.key)]
-    payloads = _payloads(study, todo)
-    if executor == "serial":
-        stream = _serial(payloads)
-    elif executor == "processes":
-        stream = _processes(payloads, workers)
-    else:
-        stream = _dask(payloads, workers, scheduler)
-    bar = None
-    if progress:
-        from tqdm import tqdm
+    validate.choice("executor", executor, EXECUTORS)
+    if isinstance(workers, bool) or not isinstance(workers, int) or workers < 1:
+        raise InputError(f"workers = {workers!r}: must be an integer >= 1")
+    out = check_study_folder(out)
+    with RunStore(out) as store:
+        store.remove_partial()
+        tasks = study.tasks()
+        todo = [t for t in tasks if not store.usable(t.key)]
+        payloads = _payloads(todo)
+        if executor == "serial":
+            stream = _serial(payloads)
+        elif executor == "processes":
+            stream = _processes(payloads, workers)
+        else:
+            stream = _dask(payloads, workers, scheduler)
+        bar = None
+        if progress:
+            from tqdm import tqdm
 
-        bar = tqdm(total=len(tasks), initial=len(tasks) - len(todo), desc=f"study {study.name}", unit="run")
-    for record in stream:
-        store.save(record)
-        if bar is not None:
-            bar.update(1)
-    if bar is not None:
-        bar.close()
-    return write_outputs(study, store, out)
+            bar = tqdm(total=len(tasks), initial=len(tasks) - len(todo), desc=f"study {study.name}", unit="run")
+        failures = []
+        try:
+            for payload, record, exc in stream:
+                if exc is not None:
+                    failures.append((payload, exc))
+                    continue
+                store.save(record)
+                if bar is not None:
+                    bar.update(1)
+        finally:
+            if bar is not None:
+                bar.close()
+        if failures:
+            _raise_failure(study, store, tasks, *failures[0], n_failed=len(failures))
+        return write_outputs(study, store, out)
+
+
+def _raise_failure(study: Study, store: RunStore, tasks, payload: dict, exc: Exception, n_failed: int):
+    cond = study.condition_list()[payload["condition"]]
+    label = ", ".join(f"{k} = {v!r}" for k, v in cond.items()) or "the base case"
+    saved = sum(store.has(t.key) for t in tasks)
+    where = (f"study {study.name}: run {payload['key']} (condition {payload['condition']}: {label}; sample "
+             f"{payload['sample']}, roughness.seed = {payload['case']['roughness']['seed']}) failed")
+    after = (f"{saved} of {len(tasks)} runs are saved in {str(store.folder)!r}"
+             f"{f'; {n_failed} runs failed' if n_failed > 1 else ''}; run the study again to resume")
+    if isinstance(exc, InputError):
+        try:
+            new = type(exc)(f"{where}: {exc}; {after}")
+        except Exception:  # noqa: BLE001 - a subclass with another signature
+            new = InputError(f"{where}: {exc}; {after}")
+        raise new from None
+    exc.add_note(f"{where}; {after}")
+    raise exc
 
 
 def condition_rows(study: Study, store: RunStore) -> list[dict]:
@@ -207,5 +408,6 @@ def write_outputs(study: Study, store: RunStore, out: Path) -> Path:
             for t in study.tasks():
                 rec = store.load(t.key)
                 write_histories(runs.create_group(t.key), {k: rec[k] for k in RunStore.ARRAYS},
-                                {k: rec[k] for k in ("condition", "sample", "summary", "case")})
+                                {k: rec[k] for k in ("condition", "sample", "summary", "case", "settings")
+                                 if k in rec})
     return csv_path

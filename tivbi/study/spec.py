@@ -2,30 +2,59 @@
 number of roughness samples (seeds) per condition."""
 from __future__ import annotations
 
+from tivbi.errors import InputError
+
+import dataclasses
 import hashlib
 import itertools
 import json
+import os
 from dataclasses import dataclass, field
 from importlib import resources
 from pathlib import Path
 
-from tivbi.vbi import Case
-from tivbi.vbi.case import read_toml
+from tivbi.case import Case
+from tivbi.case import read_toml
+from tivbi import validate
+
+
+def run_settings(cutoff_hz: float) -> dict:
+    """Everything besides the case that changes the result of a run: the study's
+    ``cutoff_hz`` (high-pass impact factor), the tivbi version, the sparse solver
+    backend (``TIVBI_SOLVER``) and the Taichi arch (``TIVBI_ARCH``)."""
+    from tivbi import __version__
+    from tivbi.fem.solvers import default_backend
+
+    return {"cutoff_hz": float(cutoff_hz), "tivbi": __version__, "solver": default_backend(),
+            "arch": os.environ.get("TIVBI_ARCH", "cpu").strip().lower() or "cpu"}
+
+
+def run_key(case: Case, cutoff_hz: float) -> str:
+    """The one place a stored run's key is derived: sha1 (16 hex digits) of the case
+    and :func:`run_settings` as sorted JSON. A run is reused only when its key
+    matches, so changing any of them recomputes it."""
+    text = json.dumps({"case": case.to_dict(), "settings": run_settings(cutoff_hz)}, sort_keys=True)
+    return hashlib.sha1(text.encode()).hexdigest()[:16]
 
 
 @dataclass(frozen=True)
 class Task:
-    """One run: condition index, sample index, and the fully specified case."""
+    """One run: condition index, sample index, the fully specified case and the
+    study's high-pass cutoff (Hz)."""
 
     condition: int
     sample: int
     case: Case
+    cutoff_hz: float = 2.0
 
     @property
     def key(self) -> str:
-        """Stable identifier of the inputs (sha1 of the case as sorted JSON)."""
-        text = json.dumps(self.case.to_dict(), sort_keys=True)
-        return hashlib.sha1(text.encode()).hexdigest()[:16]
+        """Stable identifier of everything that shapes the result (:func:`run_key`)."""
+        return run_key(self.case, self.cutoff_hz)
+
+    @property
+    def settings(self) -> dict:
+        return run_settings(self.cutoff_hz)
 
 
 @dataclass(frozen=True)
@@ -42,20 +71,34 @@ class Study:
     samples: int = 10
     seed0: int = 1
     cutoff_hz: float = 2.0
+    origin: str | None = field(default=None, compare=False, repr=False)  # the study file, for messages
 
     def __post_init__(self):
+        o = self.origin
+
+        def at(name):
+            return f"{o}: {name}" if o else name
+
+        validate.safe_name(at("study.name"), self.name)
         if not isinstance(self.samples, int) or isinstance(self.samples, bool) or self.samples < 1:
-            raise ValueError(f"study.samples = {self.samples!r}: must be an integer >= 1")
+            raise InputError(f"{at('study.samples')} = {self.samples!r}: must be an integer >= 1")
+        object.__setattr__(self, "seed0", validate.number("study.seed0", self.seed0, minimum=0, integer=True,
+                                                          origin=o))
+        object.__setattr__(self, "cutoff_hz", validate.number("study.cutoff_hz", self.cutoff_hz, minimum=0.0,
+                                                              strict=True, origin=o))
         if not isinstance(self.grid, dict):
-            raise ValueError(f"study.grid = {self.grid!r}: a table of field = [values]")
+            raise InputError(f"{at('study.grid')} = {self.grid!r}: must be a table of field = [values]")
         for key, values in self.grid.items():
             if not isinstance(values, list) or not values:
-                raise ValueError(f"study.grid.{key} = {values!r}: must be a non-empty list")
+                raise InputError(f"{at(f'study.grid.{key}')} = {values!r}: must be a non-empty list of values")
         for c in self.conditions:
             if not isinstance(c, dict):
-                raise ValueError(f"study.conditions: {c!r} must be a table of field = value")
-        for values in self.condition_list():  # validates every field and value now
-            self.base.replace(values)
+                raise InputError(f"{at('study.conditions')}: {c!r} must be a table of field = value")
+        for i, values in enumerate(self.condition_list()):  # every field and value now, before any run
+            try:
+                _check_files(self.base.replace({**values, "roughness.seed": self.seed0 + self.samples - 1}))
+            except InputError as exc:
+                raise InputError(f"{at(f'study condition {i}')} ({_label(values)}): {exc}") from None
 
     def condition_list(self) -> list[dict]:
         keys = list(self.grid)
@@ -74,7 +117,8 @@ class Study:
         out = []
         for i, cond in enumerate(self.condition_list()):
             for s in range(self.samples):
-                out.append(Task(i, s, self.base.replace({**cond, "roughness.seed": self.seed0 + s})))
+                out.append(Task(i, s, self.base.replace({**cond, "roughness.seed": self.seed0 + s}),
+                                self.cutoff_hz))
         return out
 
     @classmethod
@@ -82,21 +126,34 @@ class Study:
         allowed = {"name", "base", "case", "grid", "conditions", "samples", "seed0", "cutoff_hz"}
         unknown = sorted(set(data) - allowed)
         if unknown:
-            raise ValueError(f"{origin}: unknown field(s) {', '.join(unknown)}; accepted: {', '.join(sorted(allowed))}")
+            raise InputError(f"{origin}: unknown field(s) {', '.join(unknown)}; accepted: {', '.join(sorted(allowed))}")
         from tivbi.presets.cases import case as preset_case
 
         base_name = data.get("base", "paper")
-        base = preset_case(base_name) if not str(base_name).endswith(".toml") else Case.from_toml(base_name)
+        if not isinstance(base_name, str):
+            raise InputError(f"{origin}: base = {base_name!r}: must be a case preset name or a case .toml file")
+        base = preset_case(base_name) if not base_name.endswith(".toml") else Case.from_toml(base_name)
         if "case" in data:  # dotted overrides of the base
-            base = base.replace(data["case"])
+            if not isinstance(data["case"], dict):
+                raise InputError(f"{origin}: case = {data['case']!r}: must be a table of field = value")
+            try:
+                base = base.replace(data["case"])
+            except InputError as exc:
+                raise InputError(f"{origin}: [case]: {exc}") from None
+        grid = data.get("grid", {})
+        conditions = data.get("conditions", ())
+        if not isinstance(conditions, (list, tuple)):
+            raise InputError(f"{origin}: conditions = {conditions!r}: must be a list of tables "
+                             "([[conditions]])")
         return cls(
-            name=str(data.get("name", Path(origin).stem)),
+            name=data.get("name", Path(origin).stem),
             base=base,
-            grid=dict(data.get("grid", {})),
-            conditions=tuple(data.get("conditions", ())),
+            grid=dict(grid) if isinstance(grid, dict) else grid,
+            conditions=tuple(conditions),
             samples=data.get("samples", 10),
             seed0=data.get("seed0", 1),
-            cutoff_hz=float(data.get("cutoff_hz", 2.0)),
+            cutoff_hz=data.get("cutoff_hz", 2.0),
+            origin=origin,
         )
 
     @classmethod
@@ -122,7 +179,21 @@ def load_study(name_or_path, samples: int | None = None) -> Study:
     elif text.endswith(".toml"):
         study = Study.from_toml(text)
     else:
-        raise ValueError(f"study {text!r} is neither built in ({', '.join(study_names())}) nor a .toml file")
+        raise InputError(f"study {text!r} is neither built in ({', '.join(study_names())}) nor a .toml file")
     if samples is not None:
-        study = Study(study.name, study.base, study.grid, study.conditions, samples, study.seed0, study.cutoff_hz)
+        if isinstance(samples, bool) or not isinstance(samples, int) or samples < 1:
+            raise InputError(f"--samples = {samples!r}: must be an integer >= 1")
+        study = dataclasses.replace(study, samples=samples)
     return study
+
+
+def _check_files(case: Case) -> None:
+    """The files a case reads exist (checked before a study starts its runs)."""
+    if case.roughness.profile_csv is not None:
+        validate.existing_file("roughness.profile_csv", case.roughness.profile_csv)
+    if case.bridge.kind == "mesh":
+        validate.existing_file("bridge.mesh_path", case.bridge.mesh_path)
+
+
+def _label(values: dict) -> str:
+    return ", ".join(f"{k} = {v!r}" for k, v in values.items()) or "the base case"

@@ -12,6 +12,8 @@ dw/dx; a tyre force F (downward) goes onto the same DOFs as -F weight_k
 """
 from __future__ import annotations
 
+from tivbi.errors import InputError
+
 from dataclasses import dataclass
 
 import numpy as np
@@ -57,7 +59,7 @@ class DeckSurface:
             self._x0 = x[order].min(axis=1)
             self._x1 = x[order].max(axis=1)
         else:
-            raise ValueError(
+            raise InputError(
                 "deck: the model has no shells tagged 'top' or 'deck' and no beams; tag the deck elements"
             )
         xy = model.nodes[self.connectivity][:, :, :2].reshape(-1, 2)
@@ -114,7 +116,7 @@ class DeckSurface:
         shape = x.shape
         x, y = x.ravel(), y.ravel()
         if not (np.isfinite(x).all() and np.isfinite(y).all()):
-            raise ValueError("deck points: coordinates must be finite (m)")
+            raise InputError("deck points: coordinates must be finite (m)")
         dofs = np.zeros((len(x), 4), dtype=np.int64)
         weights = np.zeros((len(x), 4))
         slopes = np.zeros((len(x), 4))

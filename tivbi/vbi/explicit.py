@@ -12,71 +12,58 @@ or a solution that blows up, raises ExplicitInstabilityError with the stable ste
 """
 from __future__ import annotations
 
+from dataclasses import dataclass
+from typing import Callable
+
 import numpy as np
 
-from tivbi.fem import Model
+from tivbi.errors import ExplicitInstabilityError, InputError
+from tivbi.fem import FreeSystem
 from tivbi.vbi.contact import ContactHistory
+from tivbi.vbi.deck import DeckPoints
+from tivbi.vbi.newmark import Histories
 
 
-class ExplicitInstabilityError(RuntimeError):
-    """Explicit integration is (or became) unstable."""
+def stable_step_s(system: FreeSystem, safety: float = 0.8) -> float:
+    """safety * 2 / omega_max (s), omega_max of M_lumped^-1 K (computed once per system)."""
+    return safety * 2.0 / system.max_frequency_rad_s()
 
 
-def max_frequency_rad_s(model: Model, iterations: int = 80) -> float:
-    """Largest eigenvalue of M_lumped^-1 K by power iteration (rad/s), from below."""
-    free = _free_mask(model)
-    minv = _inverse_lumped_mass(model, free)
-    op = model.stiffness_operator()
-    rng = np.random.default_rng(12345)
-    x = rng.standard_normal((model.n_nodes, 6)) * free
-    lam = 0.0
-    for _ in range(iterations):
-        y = minv * op.apply(x)
-        lam_new = float(np.vdot(x, y) / np.vdot(x, x))
-        x = y / np.abs(y).max()
-        if abs(lam_new - lam) < 1e-6 * abs(lam_new):
-            lam = lam_new
-            break
-        lam = lam_new
-    return float(np.sqrt(max(lam, 0.0)))
+@dataclass(frozen=True, eq=False)
+class ExplicitBridge:
+    """The bridge for :func:`integrate`: its free-DOF system, the output points,
+    Rayleigh damping (alpha 1/s, beta s) and the stable step (s, from
+    :func:`stable_step_s` with safety 1)."""
+
+    system: FreeSystem
+    outputs: DeckPoints
+    rayleigh: tuple[float, float] = (0.0, 0.0)
+    stable_dt_s: float | None = None
+
+    def full_field(self, u: np.ndarray) -> np.ndarray:
+        return u.copy()
 
 
-def stable_step_s(model: Model, safety: float = 0.8) -> float:
-    """safety * 2 / omega_max (s); omega_max computed once per model (Model.memo)."""
-    return safety * 2.0 / model.memo("omega_max", lambda: max_frequency_rad_s(model))
-
-
-def _free_mask(model: Model) -> np.ndarray:
-    mask = np.zeros(6 * model.n_nodes)
-    mask[model.free_dofs()] = 1.0
-    return mask.reshape(-1, 6)
-
-
-def _inverse_lumped_mass(model: Model, free: np.ndarray) -> np.ndarray:
-    m = model.mass(lumped=True).diagonal().reshape(-1, 6)
-    with np.errstate(divide="ignore"):
-        inv = np.where(free > 0, 1.0 / m, 0.0)
-    if not np.all(np.isfinite(inv)):
-        node = int(np.argwhere(~np.isfinite(inv))[0][0])
-        raise ValueError(f"explicit: node {node} has a free DOF without lumped mass")
-    return inv
-
-
-def integrate(model: Model, contact: ContactHistory, outputs, rayleigh=(0.0, 0.0),
-              stable_dt_s: float | None = None, on_step=None):
-    """Advance bridge + vehicles explicitly; returns the same histories as newmark.integrate."""
+def integrate(bridge: ExplicitBridge, contact: ContactHistory, separation: bool = False,
+              on_step: Callable[[int, np.ndarray], None] | None = None) -> Histories:
+    """Advance bridge + vehicles explicitly (the signature of
+    :func:`tivbi.vbi.newmark.integrate`; wheels cannot lift off here)."""
+    if separation:
+        raise InputError("analysis.separation = true: wheel lift-off is available with the modal and implicit "
+                         "methods, not explicit")
+    system, outputs = bridge.system, bridge.outputs
+    model = system.model
     dt = contact.dt_s
-    stable = stable_dt_s if stable_dt_s is not None else stable_step_s(model, safety=1.0)
+    stable = bridge.stable_dt_s if bridge.stable_dt_s is not None else stable_step_s(system, safety=1.0)
     if dt > stable:
         raise ExplicitInstabilityError(
             f"explicit: dt = {dt:.3e} s exceeds the stable step 2/omega_max = {stable:.3e} s; "
             f"use dt_s <= {0.8 * stable:.3e} s"
         )
-    free = _free_mask(model)
-    minv = _inverse_lumped_mass(model, free)
-    mdiag = model.mass(lumped=True).diagonal().reshape(-1, 6) * free
+    minv = system.inverse_lumped_mass()
+    mdiag = system.lumped_mass_diagonal()
     op = model.stiffness_operator()
-    alpha, beta = rayleigh
+    alpha, beta = bridge.rayleigh
     n_steps, n_w = contact.n_steps, len(contact.tyre_k)
     k, c, ps, L = contact.tyre_k, contact.tyre_c, contact.static_load_n, contact.L
     pts = contact.points
@@ -105,14 +92,9 @@ def integrate(model: Model, contact: ContactHistory, outputs, rayleigh=(0.0, 0.0
         ya = mv_inv @ (L.T @ dyn - contact.K @ y - contact.C @ yv)
         return a, ya, force
 
-    out = dict(
-        deck=np.zeros((n_steps + 1, len(outputs.weights))),
-        y=np.zeros((n_steps + 1, len(y))),
-        force_n=np.zeros((n_steps + 1, n_w)),
-        in_contact=np.ones((n_steps + 1, n_w), dtype=bool),
-    )
+    out = Histories.zeros(n_steps, len(outputs.weights), len(y), n_w)
     a, ya, force = accelerations(0, u, v, y, yv)
-    out["y"][0], out["force_n"][0] = y, force
+    out.vehicle_dofs[0], out.force_n[0] = y, force
     scale = 0.0
     for j in range(1, n_steps + 1):
         v += 0.5 * dt * a
@@ -122,8 +104,8 @@ def integrate(model: Model, contact: ContactHistory, outputs, rayleigh=(0.0, 0.0
         a, ya, force = accelerations(j, u, v, y, yv)
         v += 0.5 * dt * a
         yv += 0.5 * dt * ya
-        out["deck"][j] = outputs.deflection(u.ravel())
-        out["y"][j], out["force_n"][j] = y, force
+        out.deck_m[j] = outputs.deflection(u.ravel())
+        out.vehicle_dofs[j], out.force_n[j] = y, force
         if j % 50 == 0 or j == n_steps:
             peak = float(np.abs(u).max())
             if not np.isfinite(peak) or (scale > 0 and peak > 1e4 * scale) or peak > 1e3:

@@ -1,36 +1,38 @@
 """Full-order bridge (all free DOFs) for the coupled Newmark integrator.
 
 The bridge's effective matrix Kh = K + a0 M + a1 C is constant for a fixed step:
-it is factorised once. The wheels only touch the deck DOFs under their paths
-(the set S); the columns Kh^-1[:, S] are computed once from |S| solves, so each
-step needs one solve, the Woodbury terms B^T Kh^-1 B being small products.
+it is factorised once (by the model's FreeSystem). The wheels only touch the deck
+DOFs under their paths (the set S); the Woodbury terms need Kh^-1 on S x S only,
+computed once by multi-RHS solves that keep just the rows at S (memory
+O(factor + |S|^2)). Each step then needs two solves: the bridge's own motion
+x0 = Kh^-1 r_b and its response Kh^-1 B P to the tyre forces P.
 """
 from __future__ import annotations
 
 import numpy as np
 import scipy.sparse as sp
 
-from tivbi.fem import Model, solvers
+from tivbi.fem import FreeSystem
 from tivbi.vbi.deck import DeckPoints
-from tivbi.vbi.newmark import coefficients
+from tivbi.vbi.newmark import Coupling, coefficients
 
 
 class ImplicitBridge:
-    """Model with supports; Rayleigh damping C = alpha M + beta K (alpha 1/s, beta s)."""
+    """A :class:`tivbi.vbi.newmark.NewmarkBridge` on every free DOF of ``system``;
+    Rayleigh damping C = alpha M + beta K (alpha 1/s, beta s)."""
 
-    def __init__(self, model: Model, dt_s: float, wheels: DeckPoints, outputs: DeckPoints,
+    def __init__(self, system: FreeSystem, dt_s: float, wheels: DeckPoints, outputs: DeckPoints,
                  rayleigh=(0.0, 0.0), lumped: bool = False):
-        free = model.free_dofs()
-        index = np.full(6 * model.n_nodes, -1)
-        index[free] = np.arange(len(free))
-        K = model._reduced(model.stiffness())
-        M = model._reduced(model.mass(lumped))
+        index = system.index
+        self._system = system
+        K, M = system.stiffness, system.mass(lumped)
         alpha, beta = rayleigh
         self._M, self._C = M, (alpha * M + beta * K) if (alpha or beta) else None
         a0, a1 = coefficients(dt_s)[:2]
-        kh = K + a0 * M + (a1 * self._C if self._C is not None else 0 * M)
-        self._lu = solvers.factorize(kh)
-        self.n_free = len(free)
+        # Kh = (1 + a1 beta) K + (a0 + a1 alpha) M
+        self._coefs = (1.0 + a1 * beta, a0 + a1 * alpha, lumped)
+        self._lu = system.factor(*self._coefs)
+        self.n_free = system.n
         # wheel DOFs in free numbering; fixed DOFs drop out (zero weight)
         wdof = index[wheels.dofs]
         keep = wdof >= 0
@@ -42,22 +44,11 @@ class ImplicitBridge:
         self._local = np.where(keep, local, 0)
         self._w = np.where(keep, wheels.weights, 0.0)
         self._ws = np.where(keep, wheels.slopes, 0.0)
-        self._columns = self._inverse_columns(self._S)
+        self._kinv_ss = system.flexibility(self._S, *self._coefs)  # Kh^-1 on S x S
         odof = index[outputs.dofs]
         self._odof = np.where(odof >= 0, odof, 0)
         self._ow = np.where(odof >= 0, outputs.weights, 0.0)
         self.n_outputs = len(self._ow)
-
-    def _inverse_columns(self, dofs: np.ndarray, chunk: int = 64) -> np.ndarray:
-        """Kh^-1[:, dofs] (n_free x |S|) by multi-RHS solves in chunks: with it the
-        contact forces' response needs no second solve per step."""
-        out = np.zeros((self.n_free, len(dofs)))
-        for start in range(0, len(dofs), chunk):
-            cols = dofs[start : start + chunk]
-            rhs = np.zeros((self.n_free, len(cols)))
-            rhs[cols, np.arange(len(cols))] = 1.0
-            out[:, start : start + len(cols)] = self._lu.solve(rhs)
-        return out
 
     def zero_state(self):
         z = np.zeros(self.n_free)
@@ -73,15 +64,32 @@ class ImplicitBridge:
     def solve(self, rhs):
         return self._lu.solve(rhs)
 
-    def coupling(self, step: int):
-        loc, w, ws = self._local[step], self._w[step], self._ws[step]  # (W, 4)
-        n_w = len(loc)
-        kinv_b = np.einsum("nwk,wk->nw", self._columns[:, loc], w)  # Kh^-1 B
-        rows = self._S[loc.ravel()]
-        cols = np.repeat(np.arange(n_w), loc.shape[1])
-        B = sp.csc_matrix((w.ravel(), (rows, cols)), shape=(self.n_free, n_w))
-        Bs = sp.csc_matrix((ws.ravel(), (rows, cols)), shape=(self.n_free, n_w))
-        return B, Bs, B.T @ kinv_b, Bs.T @ kinv_b, kinv_b, np.zeros((n_w, n_w))
+    def _on_s(self, weights: np.ndarray, step: int) -> np.ndarray:
+        """(W, |S|) the wheels' weights scattered onto the S numbering."""
+        loc = self._local[step]
+        out = np.zeros((len(loc), len(self._S)))
+        np.add.at(out, (np.repeat(np.arange(len(loc)), loc.shape[1]), loc.ravel()), weights.ravel())
+        return out
+
+    def coupling(self, step: int) -> Coupling:
+        bs, bss = self._on_s(self._w[step], step), self._on_s(self._ws[step], step)
+        kb = self._kinv_ss @ bs.T  # (Kh^-1 B) at S
+        n_w = len(bs)
+        return Coupling(self._sparse(bs), self._sparse(bss), bs @ kb, bss @ kb, np.zeros((n_w, n_w)))
+
+    def _sparse(self, on_s: np.ndarray) -> sp.csr_matrix:
+        """(W, |S|) -> (W, n_free) sparse, columns at S."""
+        coo = sp.coo_matrix(on_s)
+        return sp.csr_matrix((coo.data, (coo.row, self._S[coo.col])), shape=(on_s.shape[0], self.n_free))
+
+    def respond(self, forces, step: int):
+        loc, w = self._local[step], self._w[step]
+        rhs = np.zeros(self.n_free)
+        np.add.at(rhs, self._S[loc.ravel()], (w * forces[:, None]).ravel())
+        return self._lu.solve(rhs)
 
     def outputs(self, u, forces, step):
         return np.einsum("ok,ok->o", self._ow, u[self._odof])
+
+    def full_field(self, u):
+        return self._system.expand(u)

@@ -8,15 +8,15 @@ the quasi-static flexibility of the higher ones, which matters on a shell deck
 (the slab bends locally under a wheel). With R = K^-1 - Phi Omega^-2 Phi^T on the
 deck DOFs the wheels and outputs touch, the deck moves by an extra -R P under the
 tyre forces P. R comes from one multi-RHS solve with the stiffness factorisation
-and is kept by the model (Model.memo) per mode set and DOF set.
+and is kept by the model's FreeSystem per DOF set.
 """
 from __future__ import annotations
 
 import numpy as np
 
-from tivbi.fem import Model
+from tivbi.fem import FreeSystem
 from tivbi.vbi.deck import DeckPoints
-from tivbi.vbi.newmark import coefficients
+from tivbi.vbi.newmark import Coupling, coefficients
 
 def _values(shapes_flat: np.ndarray, points: DeckPoints, which: str) -> np.ndarray:
     """Interpolated mode values at points: (..., modes)."""
@@ -24,25 +24,14 @@ def _values(shapes_flat: np.ndarray, points: DeckPoints, which: str) -> np.ndarr
     return np.einsum("...k,m...k->...m", w, shapes_flat[:, points.dofs])
 
 
-def residual_flexibility(model: Model, frequencies_hz, shapes, dofs: np.ndarray) -> np.ndarray:
-    """R = K^-1 - sum_m phi_m phi_m^T / w_m^2 on the flat DOFs ``dofs`` (m/N)."""
-    key = ("residual flexibility", np.asarray(frequencies_hz).tobytes(), dofs.tobytes())
-    return model.memo(key, lambda: _residual_flexibility(model, frequencies_hz, shapes, dofs))
-
-
-def _residual_flexibility(model: Model, frequencies_hz, shapes, dofs: np.ndarray) -> np.ndarray:
-    free = model.free_dofs()
-    index = np.full(6 * model.n_nodes, -1)
-    index[free] = np.arange(len(free))
-    cols = index[dofs]
+def residual_flexibility(system: FreeSystem, frequencies_hz, shapes, dofs: np.ndarray) -> np.ndarray:
+    """R = K^-1 - sum_m phi_m phi_m^T / w_m^2 (m/N) on the flat DOFs ``dofs``
+    (6 node + dof; fixed DOFs give zero rows); K^-1 there from
+    :meth:`FreeSystem.flexibility`, never as n x |S| columns."""
+    cols = system.index[dofs]
     ok = np.flatnonzero(cols >= 0)
     kinv = np.zeros((len(dofs), len(dofs)))
-    lu, _ = model._factor()
-    for start in range(0, len(ok), 128):
-        chunk = ok[start : start + 128]
-        rhs = np.zeros((len(free), len(chunk)))
-        rhs[cols[chunk], np.arange(len(chunk))] = 1.0
-        kinv[np.ix_(ok, chunk)] = lu.solve(rhs)[cols[ok]]
+    kinv[np.ix_(ok, ok)] = system.flexibility(cols[ok])
     phi = np.asarray(shapes).reshape(len(frequencies_hz), -1)[:, dofs]
     omega2 = (2.0 * np.pi * np.asarray(frequencies_hz)) ** 2
     r = kinv - (phi.T / omega2) @ phi
@@ -50,11 +39,12 @@ def _residual_flexibility(model: Model, frequencies_hz, shapes, dofs: np.ndarray
 
 
 class ModalBridge:
-    """frequencies_hz (m,), shapes (m, n, 6) mass-normalised, damping ratios (m,);
-    ``model`` given: static correction of the truncated modes (see module doc)."""
+    """A :class:`tivbi.vbi.newmark.NewmarkBridge` in modal coordinates:
+    frequencies_hz (m,), shapes (m, n, 6) mass-normalised, damping ratios (m,);
+    ``system`` given: static correction of the truncated modes (see module doc)."""
 
     def __init__(self, frequencies_hz, shapes, damping_ratio, dt_s: float, wheels: DeckPoints,
-                 outputs: DeckPoints, model: Model | None = None):
+                 outputs: DeckPoints, system: FreeSystem | None = None):
         flat = np.asarray(shapes).reshape(len(frequencies_hz), -1)
         self.omega = 2.0 * np.pi * np.asarray(frequencies_hz, dtype=float)
         self.zeta = np.broadcast_to(np.asarray(damping_ratio, dtype=float), self.omega.shape)
@@ -66,11 +56,12 @@ class ModalBridge:
         self._out = _values(flat, outputs, "w")  # (outputs, modes)
         self.n_outputs = len(self._out)
         self._wheels, self._outputs = wheels, outputs
+        self._shapes = np.asarray(shapes)
         self._r = None
-        if model is not None:
+        if system is not None:
             dofs, inverse = np.unique(np.concatenate([wheels.dofs.ravel(), outputs.dofs.ravel()]),
                                       return_inverse=True)
-            self._r = residual_flexibility(model, frequencies_hz, shapes, dofs)
+            self._r = residual_flexibility(system, frequencies_hz, shapes, dofs)
             self._wloc = inverse[: wheels.dofs.size].reshape(wheels.dofs.shape)
             self._oloc = inverse[wheels.dofs.size :].reshape(outputs.dofs.shape)
 
@@ -93,7 +84,7 @@ class ModalBridge:
         block = self._r[rows_loc[:, :, None, None], loc[None, None, :, :]]
         return np.einsum("ak,akjl,jl->aj", rows_w, block, w)
 
-    def coupling(self, step: int):
+    def coupling(self, step: int) -> Coupling:
         B, Bs = self._b[step], self._bs[step]
         scaled = B / self._kh[:, None]
         G, Gs = B.T @ scaled, Bs.T @ scaled
@@ -103,10 +94,16 @@ class ModalBridge:
             rc = self._residual(loc, self._wheels.weights[step], step)
             G = G + rc
             Gs = Gs + self._residual(loc, self._wheels.slopes[step], step)
-        return B, Bs, G, Gs, scaled, rc
+        return Coupling(B.T, Bs.T, G, Gs, rc)
+
+    def respond(self, forces, step: int):
+        return (self._b[step] / self._kh[:, None]) @ forces
 
     def outputs(self, q, forces, step):
         w = self._out @ q
         if self._r is not None:
             w = w - self._residual(self._oloc, self._outputs.weights, step) @ forces
         return w
+
+    def full_field(self, q):
+        return np.tensordot(q, self._shapes, axes=1)

@@ -1,6 +1,8 @@
 """Bridge modes below a cut-off frequency, and Rayleigh damping from the modes."""
 from __future__ import annotations
 
+from tivbi.errors import InputError
+
 import numpy as np
 
 from tivbi.fem import Model
@@ -32,6 +34,6 @@ def rayleigh_coefficients(damping_ratio: float, frequencies_hz) -> tuple[float, 
     if damping_ratio == 0.0:
         return 0.0, 0.0
     if len(frequencies_hz) < 2:
-        raise ValueError("analysis.damping_ratio: Rayleigh damping needs at least two modes")
+        raise InputError("analysis.damping_ratio: Rayleigh damping needs at least two modes")
     w1, w2 = 2 * np.pi * frequencies_hz[0], 2 * np.pi * frequencies_hz[1]
     return 2 * damping_ratio * w1 * w2 / (w1 + w2), 2 * damping_ratio / (w1 + w2)

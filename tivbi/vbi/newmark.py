@@ -11,16 +11,20 @@ Newmark relations  x' = a1 x - h_x,  x'' = a0 x - g_x  the tyre force is
 
 (r, r' road elevation and rate; v s' the convective term). The bridge takes -P_i
 b_i, the vehicles +P_i L_i^T. Eliminating y exactly (small dense system) leaves
-the bridge with a rank-W update of its constant effective matrix, solved by
-Woodbury: one bridge solve per step. The bridge solver supplies solve(rhs),
-coupling(step) -> (B, B', G, G', Kh^-1 B, R) with G = B^T Kh^-1 B + R and
-G' = B'^T Kh^-1 B + R' (R, R': the static flexibility a modal basis leaves out,
-zero for the full-order bridge), outputs(u, P, step) and the Newmark history
-products; the deck moves as s = B^T x0 - G P under the tyre forces P.
+the bridge with a rank-W update of its constant effective matrix Kh, solved by
+Woodbury: with x0 = Kh^-1 r_b (the bridge's own motion) the deck moves as
+s = B^T x0 - G P and the bridge as u = x0 - Kh^-1 B P, where G = B^T Kh^-1 B + R
+(:class:`Coupling`; R the static flexibility a modal basis leaves out).
+A bridge solver implements :class:`NewmarkBridge`.
 """
 from __future__ import annotations
 
+from dataclasses import dataclass
+from typing import Callable, Protocol
+
 import numpy as np
+
+from tivbi.vbi.contact import ContactHistory
 
 GAMMA, BETA = 0.5, 0.25
 
@@ -40,14 +44,75 @@ class SeparationError(RuntimeError):
     """The wheel contact states did not settle within a step."""
 
 
-def integrate(bridge, contact, separation: bool = False, on_step=None):
-    """Advance bridge + vehicles over the contact history.
+@dataclass(frozen=True)
+class Coupling:
+    """The wheels' view of the bridge at one step (n bridge unknowns, W wheels).
 
-    bridge: solver object (see module doc); contact: ContactHistory.
-    Returns dict of histories: deck (N+1, n_out) from bridge.outputs, y (N+1, n_v),
-    force_n (N+1, W), in_contact (N+1, W) bool. ``on_step(n, u)`` is called after
-    every step (snapshots, progress).
-    """
+    b (W, n): deck vectors B^T (s = b @ u); b_slope (W, n): slope vectors B'^T
+    (s' = b_slope @ u), dense or scipy.sparse; flexibility G = B^T Kh^-1 B + R (W, W) and slope_flexibility
+    G' = B'^T Kh^-1 B + R' (W, W), m/N; residual R (W, W): the part of G no bridge
+    unknown carries (the modal static correction; zero for the full-order bridge)."""
+
+    b: np.ndarray
+    b_slope: np.ndarray
+    flexibility: np.ndarray
+    slope_flexibility: np.ndarray
+    residual: np.ndarray
+
+
+@dataclass(frozen=True)
+class Histories:
+    """What an integrator records (N steps, W wheels): deck_m (N+1, outputs) upward
+    deck displacement at the output points, vehicle_dofs (N+1, n_v), force_n (N+1, W)
+    tyre forces (compression positive, static load included), in_contact (N+1, W)."""
+
+    deck_m: np.ndarray
+    vehicle_dofs: np.ndarray
+    force_n: np.ndarray
+    in_contact: np.ndarray
+
+    @classmethod
+    def zeros(cls, n_steps: int, n_outputs: int, n_vehicle: int, n_wheels: int) -> "Histories":
+        return cls(np.zeros((n_steps + 1, n_outputs)), np.zeros((n_steps + 1, n_vehicle)),
+                   np.zeros((n_steps + 1, n_wheels)), np.ones((n_steps + 1, n_wheels), dtype=bool))
+
+
+class NewmarkBridge(Protocol):
+    """A bridge for :func:`integrate`: modal (:class:`tivbi.vbi.modal.ModalBridge`) or
+    full order (:class:`tivbi.vbi.implicit.ImplicitBridge`)."""
+
+    n_outputs: int
+
+    def zero_state(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(u, u', u'') at rest."""
+
+    def history(self, u, ud, udd, g, h) -> tuple[np.ndarray, np.ndarray]:
+        """(g_u, h_u) = (g0 u + g1 u' + g2 u'', h0 u + h1 u' + h2 u'')."""
+
+    def newmark_rhs(self, gu, hu) -> np.ndarray:
+        """r_b = M g_u + C h_u."""
+
+    def solve(self, rhs) -> np.ndarray:
+        """Kh^-1 rhs."""
+
+    def coupling(self, step: int) -> Coupling:
+        """The wheels' deck vectors and flexibilities at ``step``."""
+
+    def respond(self, forces, step: int) -> np.ndarray:
+        """Kh^-1 B P: the bridge's motion under unit-weighted wheel forces P (W,)."""
+
+    def outputs(self, u, forces, step: int) -> np.ndarray:
+        """Upward deck displacement at the output points (m)."""
+
+    def full_field(self, u) -> np.ndarray:
+        """Node displacements (n_nodes, 6) of bridge state u (m, rad)."""
+
+
+def integrate(bridge: NewmarkBridge, contact: ContactHistory, separation: bool = False,
+              on_step: Callable[[int, np.ndarray], None] | None = None) -> Histories:
+    """Advance bridge + vehicles over the contact history; ``separation`` lets wheels
+    lift off. ``on_step(n, u)`` is called after every step n with the bridge state u
+    (``bridge.full_field(u)`` gives its node displacements)."""
     dt = contact.dt_s
     a0, a1, a2, a3, a4, a5 = coefficients(dt)
     n_steps, n_w = contact.n_steps, len(contact.tyre_k)
@@ -72,14 +137,9 @@ def integrate(bridge, contact, separation: bool = False, on_step=None):
     y = contact.initial_vehicle_state()
     yd = np.zeros(nv)
     ydd = np.zeros(nv)
-    out = dict(
-        deck=np.zeros((n_steps + 1, bridge.n_outputs)),
-        y=np.zeros((n_steps + 1, nv)),
-        force_n=np.zeros((n_steps + 1, n_w)),
-        in_contact=np.ones((n_steps + 1, n_w), dtype=bool),
-    )
-    out["y"][0] = y
-    out["force_n"][0] = ps + k * (contact.road_m[0] - L @ y)
+    out = Histories.zeros(n_steps, bridge.n_outputs, nv, n_w)
+    out.vehicle_dofs[0] = y
+    out.force_n[0] = ps + k * (contact.road_m[0] - L @ y)
     active = np.ones(n_w, dtype=bool)
     eye = np.eye(n_w)
     # static-correction part of the deck motion under each wheel (modal bridge), with
@@ -92,7 +152,8 @@ def integrate(bridge, contact, separation: bool = False, on_step=None):
         hy = a1 * y + a4 * yd + a5 * ydd
         rv0 = contact.M @ gy + cv_free @ hy
         rb0 = bridge.newmark_rhs(gu, hu)
-        B, Bs, G, Gs, kinv_b, Rc = bridge.coupling(j)
+        cp = bridge.coupling(j)
+        Bt, Bst, G, Gs = cp.b, cp.b_slope, cp.flexibility, cp.slope_flexibility
         hr = a1 * r + a4 * rd + a5 * rdd
         x0 = bridge.solve(rb0)  # the bridge's own motion, no wheel forces
         cv = c * contact.speed_x_m_s
@@ -100,7 +161,7 @@ def integrate(bridge, contact, separation: bool = False, on_step=None):
             act = active.astype(float)
             A = vehicle_inverse(active)
             P = L @ A @ L.T
-            sigma = act * (k * contact.road_m[j] + c * contact.road_rate_m_s[j] - c * (B.T @ hu + hr))
+            sigma = act * (k * contact.road_m[j] + c * contact.road_rate_m_s[j] - c * (Bt @ hu + hr))
             # wheels off contact: the vehicle loses their static support
             rv = rv0 + L.T @ (c * act * (L @ hy)) - L.T @ (ps * (1.0 - act))
             rho = sigma + act * c * (L @ hy)
@@ -108,9 +169,9 @@ def integrate(bridge, contact, separation: bool = False, on_step=None):
             E = np.diag(dk) - dk[:, None] * P * dk[None, :]
             F = np.diag(dcv) - dk[:, None] * P * dcv[None, :]
             pi = rho - dk * (L @ (A @ rv)) - dk * (P @ sigma)
-            rhs = act * ps + pi + E @ (B.T @ x0) + F @ (Bs.T @ x0)
+            rhs = act * ps + pi + E @ (Bt @ x0) + F @ (Bst @ x0)
             force = np.linalg.solve(eye + E @ G + F @ Gs, rhs)
-            s, ss = B.T @ x0 - G @ force, Bs.T @ x0 - Gs @ force
+            s, ss = Bt @ x0 - G @ force, Bst @ x0 - Gs @ force
             lifted = active & (force < 0.0)
             if not separation or not lifted.any():
                 # a lifted wheel touches again when its tyre would be compressed
@@ -123,21 +184,21 @@ def integrate(bridge, contact, separation: bool = False, on_step=None):
                 active = active & ~lifted
         else:
             raise SeparationError(f"step {j}: wheel contact states did not settle")
-        u_new = x0 - kinv_b @ force
+        u_new = x0 - bridge.respond(force, j)
         y_new = A @ (rv + L.T @ (dk * s + dcv * ss + sigma))
         udd_new = a0 * (u_new - u) - a2 * ud - a3 * udd
         ud = ud + dt * (0.5 * udd + 0.5 * udd_new)
         ydd_new = a0 * (y_new - y) - a2 * yd - a3 * ydd
         yd = yd + dt * (0.5 * ydd + 0.5 * ydd_new)
         u, udd, y, ydd = u_new, udd_new, y_new, ydd_new
-        r_new = -Rc @ force
+        r_new = -cp.residual @ force
         rdd_new = a0 * (r_new - r) - a2 * rd - a3 * rdd
         rd = rd + dt * (0.5 * rdd + 0.5 * rdd_new)
         r, rdd = r_new, rdd_new
-        out["deck"][j] = bridge.outputs(u, force, j)
-        out["y"][j] = y
-        out["force_n"][j] = np.where(active, force, 0.0)
-        out["in_contact"][j] = active
+        out.deck_m[j] = bridge.outputs(u, force, j)
+        out.vehicle_dofs[j] = y
+        out.force_n[j] = np.where(active, force, 0.0)
+        out.in_contact[j] = active
         if on_step is not None:
             on_step(j, u)
     return out

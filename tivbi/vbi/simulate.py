@@ -1,7 +1,9 @@
-"""simulate(case, method): vehicles crossing a bridge, coupled in time.
+"""simulate(case, bridge, method): vehicles crossing a bridge, coupled in time.
 
-Data flow: case -> bridge model + deck -> traffic + roughness -> contact history
--> integrator (modal | implicit | explicit) -> Result.
+Data flow: case + built bridge (:class:`DeckBridge`: model, deck, supports) ->
+traffic + roughness -> contact history -> integrator (modal | implicit |
+explicit) -> Result. Everything the case asks for is checked, and the memory the
+histories need is estimated, before the time loop starts.
 """
 from __future__ import annotations
 
@@ -10,12 +12,16 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from tivbi import __version__
+from tqdm import tqdm
+
+from tivbi import __version__, validate
+from tivbi.case import METHODS, Case
+from tivbi.errors import InputError
+from tivbi.resources import check_memory
 from tivbi.roughness import MeasuredRoughness, Roughness
 from tivbi.vbi import explicit, newmark
-from tivbi.vbi.bridge import bridge_model, first_span_m
-from tivbi.vbi.case import METHODS, Case
-from tivbi.vbi.contact import contact_history
+from tivbi.vbi.bridge import DeckBridge
+from tivbi.vbi.contact import ContactHistory, contact_history
 from tivbi.vbi.implicit import ImplicitBridge
 from tivbi.vbi.modal import ModalBridge
 from tivbi.vbi.modes_cache import modes_below, rayleigh_coefficients
@@ -23,6 +29,10 @@ from tivbi.vehicles import Traffic, VehicleRun, kmh_to_m_s, load_vehicle
 
 ROAD_BAND_MAX_CPM = 2.83
 MIN_CUTOFF_HZ = 30.0
+#: fewest time steps a crossing may have (below it the response is not resolved)
+MIN_STEPS = 20
+#: the time step may be at most this fraction of the first bridge period
+MAX_DT_PER_PERIOD = 0.1
 
 
 @dataclass
@@ -33,7 +43,8 @@ class Result:
     contact_forces_n (N+1, W) tyre forces on the road (compression positive, static
     load included); vehicle_dofs (N+1, n_v); wheel_x_m (N+1, W), wheel_y_m (W,);
     in_contact (N+1, W); lift_offs: (t_s, wheel, x_m, y_m) where a wheel left the deck;
-    frequencies_hz of the bridge modes computed; snapshots: [(t_s, u (n, 6))].
+    frequencies_hz of the bridge modes computed; support_x_m: the bridge's support
+    lines (m); snapshots: [(t_s, u (n, 6))].
     """
 
     case: Case
@@ -48,6 +59,7 @@ class Result:
     wheel_y_m: np.ndarray
     in_contact: np.ndarray
     frequencies_hz: np.ndarray
+    support_x_m: tuple = ()
     info: dict = field(default_factory=dict)
     snapshots: list = field(default_factory=list)
 
@@ -76,19 +88,49 @@ class Result:
 
 def traffic_of(case: Case, deck_x_m: tuple[float, float]) -> Traffic:
     """Vehicle runs; a run without start_x_m starts with its leading axle
-    ``analysis.approach_m`` before the deck (on the rigid approach slab)."""
+    ``analysis.approach_m`` before the deck (on the rigid approach slab). A vehicle
+    that never reaches the deck, or two vehicles on top of each other, are refused."""
     runs = []
-    for vc in case.vehicles:
+    for i, vc in enumerate(case.vehicles):
         vehicle = load_vehicle(vc.vehicle)
         lead = float(vehicle.wheel_x_m.max())
         if vc.start_x_m is not None:
             start = vc.start_x_m
+            rear = start + float(vehicle.wheel_x_m.min()) * vc.direction
+            if (vc.direction == 1 and rear >= deck_x_m[1]) or (vc.direction == -1 and rear <= deck_x_m[0]):
+                raise InputError(
+                    f"vehicles[{i}].start_x_m = {start:g}: the vehicle starts beyond the deck "
+                    f"(x {deck_x_m[0]:g}..{deck_x_m[1]:g} m) and never crosses it driving "
+                    f"{'+x' if vc.direction == 1 else '-x'}; accepted: a start before the deck, or leave it out"
+                )
         elif vc.direction == 1:
             start = deck_x_m[0] - case.analysis.approach_m - lead
         else:
             start = deck_x_m[1] + case.analysis.approach_m + lead
         runs.append(VehicleRun(vehicle, kmh_to_m_s(vc.speed_kmh), vc.lane_y_m, vc.direction, start))
+    _check_apart(runs)
     return Traffic(tuple(runs))
+
+
+def _footprint(run: VehicleRun) -> tuple[float, float, float, float]:
+    """(x min, x max, y min, y max) of a vehicle's wheels at t = 0, m."""
+    x = run.start_x_m + run.direction * run.vehicle.wheel_x_m
+    y = run.lane_y_m + run.direction * run.vehicle.wheel_y_m
+    return float(x.min()), float(x.max()), float(y.min()), float(y.max())
+
+
+def _check_apart(runs) -> None:
+    """Two vehicles whose wheel footprints overlap at t = 0 stand in the same place."""
+    boxes = [_footprint(r) for r in runs]
+    for a in range(len(runs)):
+        for b in range(a + 1, len(runs)):
+            pa, pb = boxes[a], boxes[b]
+            if pa[0] <= pb[1] and pb[0] <= pa[1] and pa[2] <= pb[3] and pb[2] <= pa[3]:
+                raise InputError(
+                    f"vehicles[{a}] and vehicles[{b}] stand in the same place at t = 0 (wheels at x "
+                    f"{pa[0]:.2f}..{pa[1]:.2f} and {pb[0]:.2f}..{pb[1]:.2f} m, y {pa[2]:.2f}..{pa[3]:.2f} and "
+                    f"{pb[2]:.2f}..{pb[3]:.2f} m); give them different lane_y_m or start_x_m"
+                )
 
 
 def _end_time_s(traffic: Traffic, deck_x_m) -> float:
@@ -144,96 +186,134 @@ def _default_dt_s(case: Case, traffic: Traffic, cutoff_hz: float) -> float:
     return dt
 
 
-def time_grid(case: Case, method: str | None = None) -> np.ndarray:
+def time_grid(case: Case, bridge: DeckBridge, method: str | None = None) -> np.ndarray:
     """The run's times t_s (s): from 0 until the last axle has left the deck plus
     ``analysis.free_vibration_s``, at ``analysis.dt_s`` or the automatic step
-    (modal/implicit: see _default_dt_s; explicit: 0.8 x the stable step)."""
+    (modal/implicit: see _default_dt_s; explicit: 0.8 x the stable step). A grid
+    that cannot resolve the crossing (fewer than MIN_STEPS steps, or steps above a
+    tenth of the first bridge period) is refused, naming the field to change, and
+    so is one whose histories would not fit in memory (:func:`estimate_bytes`)."""
     method = method or case.analysis.method
     an = case.analysis
-    model, deck = bridge_model(case.bridge)
-    traffic = traffic_of(case, deck.x_range_m)
+    traffic = traffic_of(case, bridge.deck.x_range_m)
     if an.dt_s is not None:
         dt = an.dt_s
+        f1 = float(bridge.model.modes(1)[0][0])
+        if dt > MAX_DT_PER_PERIOD / f1:
+            raise InputError(
+                f"analysis.dt_s = {dt:g}: must be <= {MAX_DT_PER_PERIOD / f1:.4g} s, a tenth of the first "
+                f"bridge period (f1 = {f1:.3f} Hz); leave it out for the automatic step"
+            )
     elif method == "explicit":
-        dt = 0.8 * explicit.stable_step_s(model, safety=1.0)
+        dt = 0.8 * explicit.stable_step_s(bridge.model.system(), safety=1.0)
     else:
         cutoff = an.cutoff_hz if an.cutoff_hz is not None else _default_cutoff_hz(case, traffic)
         dt = _default_dt_s(case, traffic, cutoff)
-    t_end = _end_time_s(traffic, deck.x_range_m) + an.free_vibration_s
-    return dt * np.arange(max(int(np.ceil(t_end / dt - 1e-9)), 1) + 1)
+    t_end = _end_time_s(traffic, bridge.deck.x_range_m) + an.free_vibration_s
+    n_steps = max(int(np.ceil(t_end / dt - 1e-9)), 1)
+    if n_steps < MIN_STEPS:
+        fastest = max(case.vehicles, key=lambda v: v.speed_kmh)
+        raise InputError(
+            f"vehicles.speed_kmh = {fastest.speed_kmh:g}: the crossing takes {t_end:.3g} s, only {n_steps} "
+            f"step(s) of {dt:.3g} s; accepted: speeds (or a dt_s) that give at least {MIN_STEPS} steps"
+        )
+    n_wheels = sum(len(r.vehicle.wheel_x_m) for r in traffic.runs)
+    check_memory(f"case {case.name!r}: {n_steps} steps of {dt:.3g} s",
+                 estimate_bytes(case, bridge, n_steps, n_wheels),
+                 "raise analysis.dt_s or the speed, or raise output.snapshot_every")
+    return dt * np.arange(n_steps + 1)
 
 
-def simulate(case: Case, method: str | None = None, progress: bool = False) -> Result:
-    """Run one case with ``method`` ('modal', 'implicit', 'explicit'; default the case's)."""
-    method = method or case.analysis.method
-    if method not in METHODS:
-        raise ValueError(f"method = {method!r}: accepted {', '.join(METHODS)}")
+def estimate_bytes(case: Case, bridge: DeckBridge, n_steps: int, n_wheels: int) -> float:
+    """Memory a run's time histories and snapshots need (bytes), besides the model:
+    per step the contact data (deck DOFs, weights and slopes of 4 nodes, road, x)
+    and the recorded histories, twice for temporaries; the snapshots' fields."""
+    n_out = len(case.output.points_m or [None])
+    per_step = n_wheels * (4 * 3 * 8 + 5 * 8 + 1) + 8 * (2 * n_out + 8 * len(case.vehicles) + 3 * n_wheels)
+    every = case.output.snapshot_every
+    snaps = (n_steps // every + 1) * bridge.model.n_nodes * 6 * 8 if every else 0
+    return 2.0 * per_step * (n_steps + 1) + snaps
+
+
+def _check_wheel_paths(contact: ContactHistory, deck, traffic: Traffic, case: Case) -> None:
+    """A wheel between the deck's ends must be on the deck: one that runs beside it
+    would silently lose its load."""
+    x = contact.wheel_x_m
+    between = (x > deck.x_range_m[0] + 1e-9) & (x < deck.x_range_m[1] - 1e-9)
+    off = between & ~contact.points.on_deck
+    if off.any():
+        step, wheel = np.argwhere(off)[0]
+        v = int(traffic.wheel_vehicle[wheel])
+        raise InputError(
+            f"vehicles[{v}].lane_y_m = {case.vehicles[v].lane_y_m:g}: wheel {wheel} at x = {x[step, wheel]:.2f} m, "
+            f"y = {contact.wheel_y_m[wheel]:.2f} m runs off the deck (deck y {deck.y_range_m[0]:.2f}.."
+            f"{deck.y_range_m[1]:.2f} m); accepted: lanes whose wheels stay on the deck"
+        )
+
+
+def simulate(case: Case, bridge: DeckBridge, method: str | None = None, progress: bool = False) -> Result:
+    """Run one case on its built bridge with ``method`` ('modal', 'implicit',
+    'explicit'; default the case's)."""
+    method = validate.choice("method", method or case.analysis.method, METHODS)
     clock = time.perf_counter()
     an = case.analysis
-    model, deck = bridge_model(case.bridge)
+    model, deck = bridge.model, bridge.deck
+    system = model.system()
     traffic = traffic_of(case, deck.x_range_m)
-    span = first_span_m(case.bridge)
+    span = bridge.first_span_m
     points = np.array(case.output.points_m if case.output.points_m is not None else [(0.5 * (span[0] + span[1]), 0.0)])
     outputs = deck.points(points[:, 0], points[:, 1])
     if not outputs.on_deck.all():
         bad = points[~outputs.on_deck][0]
-        raise ValueError(f"output.points_m: point {bad.tolist()} m is not on the deck")
-    cutoff = an.cutoff_hz if an.cutoff_hz is not None else _default_cutoff_hz(case, traffic)
-    lumped = an.mass == "lumped"
-    freqs, shapes = modes_below(model, cutoff, an.n_modes, lumped)
-    rayleigh = rayleigh_coefficients(an.damping_ratio, freqs)
-    t = time_grid(case, method)
+        raise InputError(f"output.points_m: point {bad.tolist()} m is not on the deck")
+    if an.separation and method == "explicit":
+        raise InputError("analysis.separation = true: wheel lift-off is available with the modal and implicit "
+                         "methods, not explicit")
+    t = time_grid(case, bridge, method)
     dt, n_steps = float(t[1] - t[0]), len(t) - 1
-    stable = explicit.stable_step_s(model, safety=1.0) if method == "explicit" else None
     contact = contact_history(deck, traffic, _roads(case, traffic), t)
+    _check_wheel_paths(contact, deck, traffic, case)
     x0 = contact.wheel_x_m[0]
     inside = contact.points.on_deck[0] & (x0 > deck.x_range_m[0] + 1e-9) & (x0 < deck.x_range_m[1] - 1e-9)
     if inside.any():
         w = int(np.flatnonzero(inside)[0])
-        raise ValueError(
+        raise InputError(
             f"vehicles: wheel {w} starts on the deck (x = {contact.wheel_x_m[0, w]:.2f} m); vehicles start "
             "in static equilibrium on the approach slab: move start_x_m before the deck"
         )
+    cutoff = an.cutoff_hz if an.cutoff_hz is not None else _default_cutoff_hz(case, traffic)
+    lumped = an.mass == "lumped"
+    freqs, shapes = modes_below(model, cutoff, an.n_modes, lumped)
+    rayleigh = rayleigh_coefficients(an.damping_ratio, freqs)
+    if method == "modal":
+        solver = ModalBridge(freqs, shapes, _modal_damping(rayleigh, freqs), dt, contact.points, outputs,
+                             system if an.static_correction else None)
+    elif method == "implicit":
+        solver = ImplicitBridge(system, dt, contact.points, outputs, rayleigh, lumped)
+    else:
+        solver = explicit.ExplicitBridge(system, outputs, rayleigh, explicit.stable_step_s(system, safety=1.0))
+    integrate = explicit.integrate if method == "explicit" else newmark.integrate
     snapshots = []
     every = case.output.snapshot_every
-    bar = _progress(n_steps, f"{method} {case.name}") if progress else None
+    bar = tqdm(total=n_steps, desc=f"{method} {case.name}", unit="step", leave=False) if progress else None
 
     def on_step(j, u):
         if bar is not None:
             bar.update(1)
         if every and j % every == 0:
-            snapshots.append((float(t[j]), full_field(u)))
+            snapshots.append((float(t[j]), solver.full_field(u)))
 
-    if method == "modal":
-        bridge = ModalBridge(freqs, shapes, _modal_damping(rayleigh, freqs), dt, contact.points, outputs,
-                             model if an.static_correction else None)
-        full_field = lambda q: np.tensordot(q, shapes, axes=1)  # noqa: E731
-        hist = newmark.integrate(bridge, contact, an.separation, on_step)
-    elif method == "implicit":
-        bridge = ImplicitBridge(model, dt, contact.points, outputs, rayleigh, lumped)
-        free = model.free_dofs()
-
-        def full_field(u):
-            out = np.zeros(6 * model.n_nodes)
-            out[free] = u
-            return out.reshape(-1, 6)
-
-        hist = newmark.integrate(bridge, contact, an.separation, on_step)
-    else:
-        if an.separation:
-            raise ValueError("analysis.separation: wheel lift-off is available with the modal and implicit methods")
-        full_field = lambda u: u.copy()  # noqa: E731
-        hist = explicit.integrate(model, contact, outputs, rayleigh, stable, on_step)
+    hist = integrate(solver, contact, an.separation, on_step)
     if bar is not None:
         bar.close()
-    static = _static_history(model, outputs, contact)
+    static = _static_history(system, outputs, contact)
     return Result(
-        case=case, method=method, t_s=t, deflection_m=-hist["deck"], static_deflection_m=static,
-        points_m=points, contact_forces_n=hist["force_n"], vehicle_dofs=hist["y"],
-        wheel_x_m=contact.wheel_x_m, wheel_y_m=contact.wheel_y_m, in_contact=hist["in_contact"],
-        frequencies_hz=freqs, snapshots=snapshots,
+        case=case, method=method, t_s=t, deflection_m=-hist.deck_m, static_deflection_m=static,
+        points_m=points, contact_forces_n=hist.force_n, vehicle_dofs=hist.vehicle_dofs,
+        wheel_x_m=contact.wheel_x_m, wheel_y_m=contact.wheel_y_m, in_contact=hist.in_contact,
+        frequencies_hz=freqs, support_x_m=tuple(bridge.support_x_m), snapshots=snapshots,
         info=dict(dt_s=dt, n_steps=n_steps, n_modes=len(freqs), cutoff_hz=cutoff, n_dof=6 * model.n_nodes,
-                  n_free_dof=len(model.free_dofs()), wall_s=time.perf_counter() - clock,
+                  n_free_dof=system.n, wall_s=time.perf_counter() - clock, solver=system.backend,
                   tivbi_version=__version__),
     )
 
@@ -244,21 +324,15 @@ def _modal_damping(rayleigh, freqs):
     return alpha / (2 * w) + beta * w / 2
 
 
-def _static_history(model, outputs, contact) -> np.ndarray:
+def _static_history(system, outputs, contact) -> np.ndarray:
     """Static deflection (downward positive) at the outputs under the static wheel
     loads at each step: one solve per output point for its influence surface
     (Maxwell-Betti: deflection at o from a load at x = deflection at x from a load at o)."""
     n_out = len(outputs.weights)
-    loads = np.zeros((n_out, 6 * model.n_nodes))
+    loads = np.zeros((6 * system.n_nodes, n_out))
     for o in range(n_out):
-        np.add.at(loads[o], outputs.dofs[o], -outputs.weights[o])
-    surfaces = np.stack([model.solve_static(f.reshape(-1, 6)).ravel() for f in loads])  # unit downward loads
+        np.add.at(loads[:, o], outputs.dofs[o], -outputs.weights[o])
+    surfaces = system.expand(system.solve(loads[system.free]).T).reshape(n_out, -1)  # unit downward loads
     pts = contact.points
     infl = -np.einsum("swk,oswk->osw", pts.weights, surfaces[:, pts.dofs])  # (out, steps, wheels)
     return np.einsum("osw,w->so", infl, contact.static_load_n)
-
-
-def _progress(total, desc):
-    from tqdm import tqdm
-
-    return tqdm(total=total, desc=desc, unit="step", leave=False)

@@ -8,6 +8,8 @@ matrices describe the vehicle on a rigid road: they include the tyres.
 """
 from __future__ import annotations
 
+from tivbi.errors import InputError
+
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -63,7 +65,7 @@ class Vehicle:
     def __post_init__(self) -> None:
         spec = self.spec
         if not isinstance(spec, VehicleSpec):
-            raise ValueError(f"spec={spec!r} must be a VehicleSpec")
+            raise InputError(f"spec={spec!r} must be a VehicleSpec")
         names = ["heave_m"]
         if spec.pitch_inertia_kg_m2 is not None:
             names.append("pitch_rad")

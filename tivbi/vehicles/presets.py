@@ -1,6 +1,8 @@
 """Vehicle presets: TOML files shipped in tivbi/presets/vehicles/, loadable by name."""
 from __future__ import annotations
 
+from tivbi.errors import InputError
+
 from importlib import resources
 from pathlib import Path
 
@@ -26,7 +28,7 @@ def load_spec(name_or_path) -> VehicleSpec:
     path = Path(text)
     if path.suffix == ".toml" and path.is_file():
         return VehicleSpec.from_toml(path)
-    raise ValueError(f"vehicle {text!r} is neither a preset ({', '.join(preset_names())}) nor a .toml file")
+    raise InputError(f"vehicle {text!r} is neither a preset ({', '.join(preset_names())}) nor a .toml file")
 
 
 def load_vehicle(name_or_path) -> Vehicle:

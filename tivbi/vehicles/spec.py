@@ -5,6 +5,9 @@ z up.  Every per-wheel value is given per axle and applies to each wheel of it.
 """
 from __future__ import annotations
 
+from tivbi import validate
+from tivbi.errors import InputError
+
 from dataclasses import dataclass, fields
 from pathlib import Path
 
@@ -12,14 +15,7 @@ import numpy as np
 
 
 def _number(where: str, name: str, value, *, minimum: float = 0.0, strict: bool = False) -> float:
-    try:
-        v = float(value)
-    except (TypeError, ValueError):
-        raise ValueError(f"{where}{name}={value!r} must be a number") from None
-    if isinstance(value, bool) or not np.isfinite(v) or v < minimum or (strict and v == minimum):
-        bound = f"> {minimum}" if strict else f">= {minimum}"
-        raise ValueError(f"{where}{name}={value!r} must be a finite number {bound}")
-    return v
+    return validate.number(f"{where}{name}", value, minimum=None if minimum == -np.inf else minimum, strict=strict)
 
 
 @dataclass(frozen=True)
@@ -44,17 +40,17 @@ class AxleSpec:
         try:
             y = tuple(float(v) for v in np.atleast_1d(np.asarray(self.wheel_y_m, dtype=float)))
         except (TypeError, ValueError):
-            raise ValueError(f"{where}wheel_y_m={self.wheel_y_m!r} must be a list of numbers (m)") from None
+            raise InputError(f"{where}wheel_y_m={self.wheel_y_m!r} must be a list of numbers (m)") from None
         if not y or not all(np.isfinite(y)) or len(set(y)) != len(y):
-            raise ValueError(f"{where}wheel_y_m={self.wheel_y_m!r} must be distinct finite offsets (m), at least one")
+            raise InputError(f"{where}wheel_y_m={self.wheel_y_m!r} must be distinct finite offsets (m), at least one")
         mu = _number(where, "unsprung_mass_kg", self.unsprung_mass_kg)
         ks = self.suspension_stiffness_n_per_m
         if mu > 0.0:
             if ks is None:
-                raise ValueError(f"{where}suspension_stiffness_n_per_m is required when unsprung_mass_kg > 0")
+                raise InputError(f"{where}suspension_stiffness_n_per_m is required when unsprung_mass_kg > 0")
             ks = _number(where, "suspension_stiffness_n_per_m", ks, strict=True)
         elif ks is not None or self.suspension_damping_n_s_per_m:
-            raise ValueError(
+            raise InputError(
                 f"{where}suspension_* given with unsprung_mass_kg=0: without an unsprung mass the tyre "
                 "spring/damper joins the body to the road; give tyre_* only")
         return AxleSpec(
@@ -88,11 +84,11 @@ class VehicleSpec:
 
     def __post_init__(self) -> None:
         if not isinstance(self.name, str) or not self.name:
-            raise ValueError(f"name={self.name!r} must be a non-empty string")
+            raise InputError(f"name={self.name!r} must be a non-empty string")
         object.__setattr__(self, "body_mass_kg", _number("", "body_mass_kg", self.body_mass_kg, strict=True))
         axles = tuple(self.axles) if not isinstance(self.axles, AxleSpec) else (self.axles,)
         if not axles or not all(isinstance(a, AxleSpec) for a in axles):
-            raise ValueError(f"axles={self.axles!r} must be a non-empty sequence of AxleSpec")
+            raise InputError(f"axles={self.axles!r} must be a non-empty sequence of AxleSpec")
         axles = tuple(a.validated(i) for i, a in enumerate(axles))
         object.__setattr__(self, "axles", axles)
         xs = {a.x_m for a in axles}
@@ -103,9 +99,9 @@ class VehicleSpec:
         ):
             value = getattr(self, attr)
             if needed and value is None:
-                raise ValueError(f"{attr} is required: the wheels are at several {axis} ({sorted(coords)} m)")
+                raise InputError(f"{attr} is required: the wheels are at several {axis} ({sorted(coords)} m)")
             if not needed and value is not None:
-                raise ValueError(
+                raise InputError(
                     f"{attr}={value!r} given but every wheel is at {axis}={next(iter(coords))} m: "
                     "that rotation would have no stiffness; leave it out")
             if value is not None:
@@ -120,21 +116,21 @@ class VehicleSpec:
         _check_keys(origin, data, top)
         for key in ("name", "body", "axles"):
             if key not in data:
-                raise ValueError(f"{origin}: missing '{key}' (required: name, [body], [[axles]])")
+                raise InputError(f"{origin}: missing '{key}' (required: name, [body], [[axles]])")
         body = data["body"]
         if not isinstance(body, dict):
-            raise ValueError(f"{origin}: 'body' must be a table with keys {sorted(body_keys)}")
+            raise InputError(f"{origin}: 'body' must be a table with keys {sorted(body_keys)}")
         _check_keys(f"{origin} [body]", body, body_keys)
         if "mass_kg" not in body:
-            raise ValueError(f"{origin} [body]: missing 'mass_kg'")
+            raise InputError(f"{origin} [body]: missing 'mass_kg'")
         if not isinstance(data["axles"], list) or not data["axles"]:
-            raise ValueError(f"{origin}: 'axles' must be a non-empty array of tables ([[axles]])")
+            raise InputError(f"{origin}: 'axles' must be a non-empty array of tables ([[axles]])")
         axles = []
         for i, axle in enumerate(data["axles"]):
             _check_keys(f"{origin} axles[{i}]", axle, axle_keys)
             for key in ("x_m", "wheel_y_m", "unsprung_mass_kg", "tyre_stiffness_n_per_m"):
                 if key not in axle:
-                    raise ValueError(f"{origin} axles[{i}]: missing '{key}'")
+                    raise InputError(f"{origin} axles[{i}]: missing '{key}'")
             axles.append(AxleSpec(**axle))
         return cls(
             name=data["name"],
@@ -158,13 +154,13 @@ class VehicleSpec:
             with path.open("rb") as handle:
                 data = tomllib.load(handle)
         except tomllib.TOMLDecodeError as exc:
-            raise ValueError(f"{path}: not valid TOML: {exc}") from None
+            raise InputError(f"{path}: not valid TOML: {exc}") from None
         return cls.from_dict(data, origin=str(path))
 
 
 def _check_keys(where: str, table, accepted: set) -> None:
     if not isinstance(table, dict):
-        raise ValueError(f"{where} must be a table, got {table!r}")
+        raise InputError(f"{where} must be a table, got {table!r}")
     unknown = sorted(set(table) - accepted)
     if unknown:
-        raise ValueError(f"{where}: unknown key(s) {unknown}; accepted: {sorted(accepted)}")
+        raise InputError(f"{where}: unknown key(s) {unknown}; accepted: {sorted(accepted)}")

@@ -6,6 +6,8 @@ its offsets are turned by 180 degrees (its left wheels lie at smaller y).
 """
 from __future__ import annotations
 
+from tivbi.errors import InputError
+
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -17,7 +19,7 @@ def kmh_to_m_s(speed_kmh) -> float:
     """Convert a speed in km/h to m/s (non-negative)."""
     v = float(speed_kmh)
     if not np.isfinite(v) or v < 0.0:
-        raise ValueError(f"speed_kmh={speed_kmh!r} must be a non-negative finite number (km/h)")
+        raise InputError(f"speed_kmh={speed_kmh!r} must be a non-negative finite number (km/h)")
     return v / 3.6
 
 
@@ -37,17 +39,17 @@ class VehicleRun:
 
     def __post_init__(self) -> None:
         if not isinstance(self.vehicle, Vehicle):
-            raise ValueError(f"vehicle={self.vehicle!r} must be a tivbi.vehicles.Vehicle")
+            raise InputError(f"vehicle={self.vehicle!r} must be a tivbi.vehicles.Vehicle")
         v = float(self.speed_m_s)
         if not np.isfinite(v) or v < 0.0:
-            raise ValueError(
+            raise InputError(
                 f"speed_m_s={self.speed_m_s!r} must be >= 0 m/s; drive the other way with direction=-1")
         if self.direction not in (1, -1) or isinstance(self.direction, bool):
-            raise ValueError(f"direction={self.direction!r} must be +1 (towards +x) or -1 (towards -x)")
+            raise InputError(f"direction={self.direction!r} must be +1 (towards +x) or -1 (towards -x)")
         for name in ("lane_y_m", "start_x_m"):
             value = float(getattr(self, name))
             if not np.isfinite(value):
-                raise ValueError(f"{name}={getattr(self, name)!r} must be finite (m)")
+                raise InputError(f"{name}={getattr(self, name)!r} must be finite (m)")
             object.__setattr__(self, name, value)
         object.__setattr__(self, "speed_m_s", v)
 
@@ -72,7 +74,7 @@ class Traffic:
     def __post_init__(self) -> None:
         runs = (self.runs,) if isinstance(self.runs, VehicleRun) else tuple(self.runs)
         if not runs or not all(isinstance(r, VehicleRun) for r in runs):
-            raise ValueError(f"runs={self.runs!r} must be a non-empty sequence of VehicleRun")
+            raise InputError(f"runs={self.runs!r} must be a non-empty sequence of VehicleRun")
         counts = [r.vehicle.wheel_x_m.size for r in runs]
         object.__setattr__(self, "runs", runs)
         object.__setattr__(self, "wheel_vehicle", np.repeat(np.arange(len(runs)), counts))

@@ -7,8 +7,14 @@ field and names it in errors; ``case.replace({"analysis.dt_s": 1e-3})`` and
 from __future__ import annotations
 
 import copy
-import math
 from dataclasses import asdict, dataclass, field, fields, replace
+from pathlib import Path
+
+from tivbi import validate
+from tivbi.errors import InputError
+from tivbi.mesh import VARIANTS
+from tivbi.roughness import GRADES, TRACK_MODELS
+from tivbi.vehicles import preset_names
 
 try:
     import tomllib
@@ -19,20 +25,14 @@ METHODS = ("modal", "implicit", "explicit")
 BRIDGE_KINDS = ("box-girder", "beam", "mesh")
 
 
-def _number(where, name, value, minimum=None, strict=False, allow_none=False, integer=False):
-    if value is None and allow_none:
-        return None
-    ok = isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value)
-    if ok and integer:
-        ok = float(value).is_integer()
-    if ok and minimum is not None:
-        ok = value > minimum if strict else value >= minimum
-    if not ok:
-        what = "an integer" if integer else "a finite number"
-        if minimum is not None:
-            what += f" {'>' if strict else '>='} {minimum}"
-        raise ValueError(f"{where}.{name} = {value!r}: must be {what}")
-    return int(value) if integer else float(value)
+def _number(where, name, value, minimum=None, strict=False, allow_none=False, integer=False, maximum=None):
+    return validate.number(f"{where}.{name}", value, minimum=minimum, maximum=maximum, strict=strict,
+                           allow_none=allow_none, integer=integer)
+
+
+#: coarsest box-girder element size, m: coarser targets give the same mesh as 1 m
+#: (one element per corrugation fold and slab strip), so they are refused
+MAX_BOX_GIRDER_H_M = 1.0
 
 
 @dataclass(frozen=True)
@@ -58,18 +58,19 @@ class BridgeCase:
 
     def __post_init__(self):
         w = "bridge"
+        validate.choice(f"{w}.kind", self.kind, BRIDGE_KINDS)
         if self.kind == "mesh" and not isinstance(self.mesh_path, str):
-            raise ValueError(f"{w}.mesh_path = {self.mesh_path!r}: kind 'mesh' needs the path of a mesh file")
-        if self.kind not in BRIDGE_KINDS:
-            raise ValueError(f"{w}.kind = {self.kind!r}: accepted {', '.join(BRIDGE_KINDS)}")
-        for name in ("h_m", "ei_n_m2", "mass_kg_per_m", "element_m"):
+            raise InputError(f"{w}.mesh_path = {self.mesh_path!r}: kind 'mesh' needs the path of a mesh file")
+        object.__setattr__(self, "variant", validate.choice(f"{w}.variant", self.variant, VARIANTS, fold_case=True))
+        object.__setattr__(self, "h_m", _number(w, "h_m", self.h_m, 0.0, strict=True, maximum=MAX_BOX_GIRDER_H_M))
+        for name in ("ei_n_m2", "mass_kg_per_m", "element_m"):
             object.__setattr__(self, name, _number(w, name, getattr(self, name), 0.0, strict=True))
         spans = tuple(self.spans_m) if isinstance(self.spans_m, (list, tuple)) else (self.spans_m,)
         if not spans:
-            raise ValueError(f"{w}.spans_m = {self.spans_m!r}: give at least one span length (m)")
+            raise InputError(f"{w}.spans_m = {self.spans_m!r}: give at least one span length (m)")
         object.__setattr__(self, "spans_m", tuple(_number(w, "spans_m", s, 0.0, strict=True) for s in spans))
         if not isinstance(self.overrides, dict):
-            raise ValueError(f"{w}.overrides = {self.overrides!r}: must be a table of girder fields")
+            raise InputError(f"{w}.overrides = {self.overrides!r}: must be a table of girder fields")
 
 
 @dataclass(frozen=True)
@@ -86,12 +87,15 @@ class VehicleCase:
 
     def __post_init__(self):
         w = "vehicles"
-        if not isinstance(self.vehicle, str):
-            raise ValueError(f"{w}.vehicle = {self.vehicle!r}: must be a preset name or a TOML path")
+        if not isinstance(self.vehicle, str) or not (
+            self.vehicle in preset_names() or (self.vehicle.endswith(".toml") and Path(self.vehicle).is_file())
+        ):
+            raise InputError(f"{w}.vehicle = {self.vehicle!r}: accepted a preset ({', '.join(preset_names())}) "
+                             "or the path of a vehicle .toml file")
         object.__setattr__(self, "speed_kmh", _number(w, "speed_kmh", self.speed_kmh, 0.0, strict=True))
         object.__setattr__(self, "lane_y_m", _number(w, "lane_y_m", self.lane_y_m))
         if self.direction not in (1, -1) or isinstance(self.direction, bool):
-            raise ValueError(f"{w}.direction = {self.direction!r}: accepted 1 (towards +x) or -1")
+            raise InputError(f"{w}.direction = {self.direction!r}: accepted 1 (towards +x) or -1")
         object.__setattr__(self, "start_x_m", _number(w, "start_x_m", self.start_x_m, allow_none=True))
 
 
@@ -111,17 +115,18 @@ class RoughnessCase:
 
     def __post_init__(self):
         w = "roughness"
-        if not isinstance(self.grade, str):
-            raise ValueError(f"{w}.grade = {self.grade!r}: a letter A-H or 'none'")
+        grades = (*GRADES, "none")
+        object.__setattr__(self, "grade", validate.choice(f"{w}.grade", self.grade, grades, fold_case=True))
+        object.__setattr__(self, "tracks", validate.choice(f"{w}.tracks", self.tracks, TRACK_MODELS, fold_case=True))
         object.__setattr__(self, "seed", _number(w, "seed", self.seed, 0, integer=True))
         object.__setattr__(self, "n_harmonics", _number(w, "n_harmonics", self.n_harmonics, 16, integer=True))
         object.__setattr__(self, "patch_m", _number(w, "patch_m", self.patch_m, 0.0))
         if self.profile_csv is not None and not isinstance(self.profile_csv, str):
-            raise ValueError(f"{w}.profile_csv = {self.profile_csv!r}: a path to a CSV file (x, left, right)")
+            raise InputError(f"{w}.profile_csv = {self.profile_csv!r}: a path to a CSV file (x, left, right)")
 
     @property
     def smooth(self) -> bool:
-        return self.profile_csv is None and self.grade.lower() == "none"
+        return self.profile_csv is None and self.grade == "none"
 
 
 @dataclass(frozen=True)
@@ -148,8 +153,7 @@ class AnalysisCase:
 
     def __post_init__(self):
         w = "analysis"
-        if self.method not in METHODS:
-            raise ValueError(f"{w}.method = {self.method!r}: accepted {', '.join(METHODS)}")
+        validate.choice(f"{w}.method", self.method, METHODS)
         object.__setattr__(self, "dt_s", _number(w, "dt_s", self.dt_s, 0.0, strict=True, allow_none=True))
         object.__setattr__(self, "approach_m", _number(w, "approach_m", self.approach_m, 0.0))
         object.__setattr__(self, "free_vibration_s", _number(w, "free_vibration_s", self.free_vibration_s, 0.0))
@@ -157,12 +161,10 @@ class AnalysisCase:
         object.__setattr__(self, "n_modes", _number(w, "n_modes", self.n_modes, 1, allow_none=True, integer=True))
         object.__setattr__(self, "damping_ratio", _number(w, "damping_ratio", self.damping_ratio, 0.0))
         if self.damping_ratio >= 1.0:
-            raise ValueError(f"{w}.damping_ratio = {self.damping_ratio!r}: must be < 1")
-        if self.mass not in ("consistent", "lumped"):
-            raise ValueError(f"{w}.mass = {self.mass!r}: accepted consistent, lumped")
+            raise InputError(f"{w}.damping_ratio = {self.damping_ratio!r}: must be < 1")
+        validate.choice(f"{w}.mass", self.mass, ("consistent", "lumped"))
         for name in ("separation", "static_correction"):
-            if not isinstance(getattr(self, name), bool):
-                raise ValueError(f"{w}.{name} = {getattr(self, name)!r}: true or false")
+            validate.flag(f"{w}.{name}", getattr(self, name))
 
 
 @dataclass(frozen=True)
@@ -179,7 +181,7 @@ class OutputCase:
         if self.points_m is not None:
             pts = tuple(tuple(p) for p in self.points_m)
             if not pts or any(len(p) != 2 for p in pts):
-                raise ValueError(f"{w}.points_m = {self.points_m!r}: a list of [x, y] pairs (m)")
+                raise InputError(f"{w}.points_m = {self.points_m!r}: a list of [x, y] pairs (m)")
             object.__setattr__(self, "points_m", tuple(tuple(_number(w, "points_m", v) for v in p) for p in pts))
         object.__setattr__(self, "snapshot_every", _number(w, "snapshot_every", self.snapshot_every, 0, integer=True))
 
@@ -203,22 +205,25 @@ class Case:
     analysis: AnalysisCase = field(default_factory=AnalysisCase)
     output: OutputCase = field(default_factory=OutputCase)
 
+    def __post_init__(self):
+        validate.safe_name("name", self.name)
+
     @classmethod
     def from_dict(cls, data: dict, origin: str = "case") -> "Case":
         if not isinstance(data, dict):
-            raise ValueError(f"{origin}: must be a table, got {type(data).__name__}")
+            raise InputError(f"{origin}: must be a table, got {type(data).__name__}")
         allowed = {"name", "vehicles", *SECTIONS}
         unknown = sorted(set(data) - allowed)
         if unknown:
-            raise ValueError(f"{origin}: unknown field(s) {', '.join(unknown)}; accepted: {', '.join(sorted(allowed))}")
-        kwargs = {"name": str(data.get("name", "case"))}
+            raise InputError(f"{origin}: unknown field(s) {', '.join(unknown)}; accepted: {', '.join(sorted(allowed))}")
+        kwargs = {"name": validate.safe_name("name", data.get("name", "case"))}
         for key, section in SECTIONS.items():
             kwargs[key] = _section(section, data.get(key, {}), key)
         vehicles = data.get("vehicles", [{}])
         if isinstance(vehicles, dict):
             vehicles = [vehicles]
         if not isinstance(vehicles, list) or not vehicles:
-            raise ValueError("vehicles: must be a non-empty list of [[vehicles]] tables")
+            raise InputError("vehicles: must be a non-empty list of [[vehicles]] tables")
         kwargs["vehicles"] = tuple(_section(VehicleCase, v, f"vehicles[{i}]") for i, v in enumerate(vehicles))
         return cls(**kwargs)
 
@@ -247,38 +252,42 @@ class Case:
             elif parts == ["name"]:
                 d["name"] = value
             else:
-                raise ValueError(f"override {key!r}: use section.field, e.g. analysis.dt_s or vehicles.speed_kmh")
+                raise InputError(f"override {key!r}: use section.field, e.g. analysis.dt_s or vehicles.speed_kmh")
         return Case.from_dict(d, origin="case")
 
 
 def read_toml(path, what: str) -> dict:
-    """A TOML file as a dict; a missing or malformed file raises ValueError naming it."""
+    """A TOML file as a dict; a missing, empty, unreadable or malformed file (or a
+    folder) raises InputError naming ``what`` and the file."""
+    path = validate.existing_file(f"{what} file", path)
     try:
         with open(path, "rb") as f:
             return tomllib.load(f)
-    except FileNotFoundError:
-        raise ValueError(f"{what} file {str(path)!r} does not exist") from None
     except tomllib.TOMLDecodeError as exc:
-        raise ValueError(f"{what} file {str(path)!r} is not valid TOML: {exc}") from None
+        raise InputError(f"{what} file = {str(path)!r} is not valid TOML: {exc}") from None
+    except UnicodeDecodeError as exc:
+        raise InputError(f"{what} file = {str(path)!r} is not a TOML text file (not UTF-8: {exc})") from None
+    except OSError as exc:
+        raise InputError(f"{what} file = {str(path)!r} cannot be read: {exc.strerror or exc}") from None
 
 
 def _index(items, text, key):
     if not text.isdigit() or int(text) >= len(items):
-        raise ValueError(f"override {key!r}: vehicle index {text!r} not in 0..{len(items) - 1}")
+        raise InputError(f"override {key!r}: vehicle index {text!r} not in 0..{len(items) - 1}")
     return items[int(text)]
 
 
 def _set(table: dict, name: str, value, key: str):
     if name not in table:
-        raise ValueError(f"override {key!r}: unknown field {name!r}; accepted: {', '.join(sorted(table))}")
+        raise InputError(f"override {key!r}: unknown field {name!r}; accepted: {', '.join(sorted(table))}")
     table[name] = copy.deepcopy(value)
 
 
 def _section(cls, data, where):
     if not isinstance(data, dict):
-        raise ValueError(f"{where}: must be a table, got {data!r}")
+        raise InputError(f"{where}: must be a table, got {data!r}")
     names = {f.name for f in fields(cls)}
     unknown = sorted(set(data) - names)
     if unknown:
-        raise ValueError(f"{where}: unknown field(s) {', '.join(unknown)}; accepted: {', '.join(sorted(names))}")
+        raise InputError(f"{where}: unknown field(s) {', '.join(unknown)}; accepted: {', '.join(sorted(names))}")
     return replace(cls(), **data) if data else cls()

@@ -1,0 +1,88 @@
+"""Developer checks: ``python -m tivbi.devtools imports`` verifies that every
+module imports only from its own layer or the layers below it (the data flow of
+the README's module table), function-level imports included."""
+from __future__ import annotations
+
+import ast
+import sys
+from pathlib import Path
+
+#: packages and modules of tivbi, lowest layer first; a module may import from its
+#: own layer and those before it, never from a later one
+LAYERS: tuple[tuple[str, ...], ...] = (
+    ("errors", "validate", "resources", "backend", "sections"),
+    ("fem", "mesh", "roughness", "vehicles"),
+    ("case",),
+    ("presets",),
+    ("modal",),
+    ("vbi",),
+    ("response",),
+    ("io",),
+    ("pipeline",),
+    ("study",),
+    ("commands", "cli", "__main__", "devtools"),
+)
+
+ROOT = Path(__file__).resolve().parent
+
+
+def layer_of(unit: str) -> int:
+    """Layer index of a top-level unit of tivbi (package or module name)."""
+    for i, names in enumerate(LAYERS):
+        if unit in names:
+            return i
+    raise KeyError(unit)
+
+
+def _unit(path: Path) -> str:
+    rel = path.relative_to(ROOT)
+    return rel.parts[0] if len(rel.parts) > 1 else rel.stem
+
+
+def _imported_units(tree: ast.AST) -> set[str]:
+    units = set()
+    for node in ast.walk(tree):
+        if isinstance(node, ast.Import):
+            names = [a.name for a in node.names]
+        elif isinstance(node, ast.ImportFrom) and node.level == 0 and node.module:
+            names = [node.module] + [f"{node.module}.{a.name}" for a in node.names] if node.module == "tivbi" \
+                else [node.module]
+        else:
+            continue
+        for name in names:
+            parts = name.split(".")
+            if parts[0] == "tivbi" and len(parts) > 1 and parts[1] != "__version__":
+                units.add(parts[1])
+    return units
+
+
+def upward_imports() -> list[str]:
+    """'module imports unit (layer a -> b)' for each import that goes up the layers."""
+    problems = []
+    for path in sorted(ROOT.rglob("*.py")):
+        unit = _unit(path)
+        if unit == "__init__":
+            continue
+        here = layer_of(unit)
+        tree = ast.parse(path.read_text(), filename=str(path))
+        for other in sorted(_imported_units(tree)):
+            if layer_of(other) > here:
+                problems.append(f"{path.relative_to(ROOT.parent)} imports tivbi.{other} "
+                                f"(layer {here} {unit} -> layer {layer_of(other)} {other})")
+    return problems
+
+
+def main(argv: list[str] | None = None) -> int:
+    argv = sys.argv[1:] if argv is None else argv
+    if argv != ["imports"]:
+        print("usage: python -m tivbi.devtools imports", file=sys.stderr)
+        return 2
+    problems = upward_imports()
+    for line in problems:
+        print(line)
+    print(f"{len(problems)} upward import(s)" if problems else "imports go down the layers only")
+    return 1 if problems else 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

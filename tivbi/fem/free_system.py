@@ -1,0 +1,167 @@
+"""The free-DOF system of a model: numbering, reduced K and M, factorisations,
+solves, modes and flexibilities. Everything that solves with the model's
+matrices (static, modal, implicit, explicit) goes through one FreeSystem, which
+keeps what it computes (factorisations per matrix combination, modes per count,
+flexibility blocks per DOF set) until the model changes.
+"""
+from __future__ import annotations
+
+from typing import TYPE_CHECKING, Callable
+
+import numpy as np
+import scipy.sparse as sp
+
+from tivbi.errors import InputError
+from tivbi.fem import solvers
+
+if TYPE_CHECKING:  # typing only: Model builds FreeSystem
+    from tivbi.fem.model import Model
+
+#: columns of the multi-RHS solves of a flexibility block; memory n_free x this x 8 bytes
+FLEXIBILITY_CHUNK = 256
+
+
+class FreeSystem:
+    """Linear algebra on the free DOFs of ``model`` (flat indices ``free``).
+
+    ``index[flat]`` is the free-DOF number of a flat DOF (6 node + dof), -1 where the
+    DOF is fixed or inactive. ``backend`` names the sparse direct solver
+    (:func:`tivbi.fem.solvers.backend_names`; default ``TIVBI_SOLVER`` or the fastest).
+    """
+
+    def __init__(self, model: "Model", free: np.ndarray, backend: str | None = None):
+        self.model = model
+        self.free = free
+        self.n = len(free)
+        self.n_nodes = model.n_nodes
+        self.index = np.full(6 * model.n_nodes, -1, dtype=np.int64)
+        self.index[free] = np.arange(self.n)
+        self.backend = solvers.check_backend(backend or solvers.default_backend())
+        self._factors: dict = {}
+        self._modes: dict = {}
+        self._flex: dict = {}
+        self._omega_max: float | None = None
+
+    # ---- matrices -------------------------------------------------------------
+    def reduce(self, a: sp.spmatrix) -> sp.csr_matrix:
+        """Rows and columns of a global matrix at the free DOFs."""
+        return sp.csr_matrix(a)[self.free][:, self.free]
+
+    @property
+    def stiffness(self) -> sp.csr_matrix:
+        """Reduced stiffness K_ff (N/m)."""
+        return self._reduced("K", self.model.stiffness)
+
+    def mass(self, lumped: bool = False) -> sp.csr_matrix:
+        """Reduced mass M_ff (kg, kg m^2), consistent or lumped."""
+        return self._reduced("ML" if lumped else "M", lambda: self.model.mass(lumped))
+
+    def _reduced(self, key, build: Callable):
+        k = ("reduced", key)
+        if k not in self._factors:
+            self._factors[k] = self.reduce(build())
+        return self._factors[k]
+
+    def free_mask(self) -> np.ndarray:
+        """(n_nodes, 6) float: 1 at free DOFs, 0 elsewhere."""
+        mask = np.zeros(6 * self.n_nodes)
+        mask[self.free] = 1.0
+        return mask.reshape(-1, 6)
+
+    def expand(self, x_free: np.ndarray) -> np.ndarray:
+        """Free-DOF vector(s) (..., n_free) -> node arrays (..., n_nodes, 6), zero at fixed DOFs."""
+        x_free = np.asarray(x_free)
+        out = np.zeros(x_free.shape[:-1] + (6 * self.n_nodes,))
+        out[..., self.free] = x_free
+        return out.reshape(x_free.shape[:-1] + (self.n_nodes, 6))
+
+    # ---- factorisations and solves -----------------------------------------------
+    def factor(self, k_coef: float = 1.0, m_coef: float = 0.0, lumped: bool = False) -> solvers.Factor:
+        """Factorisation of k_coef K_ff + m_coef M_ff (kept per combination)."""
+        key = ("factor", float(k_coef), float(m_coef), bool(lumped) and m_coef != 0.0)
+        if key not in self._factors:
+            a = self.stiffness * k_coef if k_coef != 1.0 else self.stiffness
+            if m_coef:
+                a = a + m_coef * self.mass(lumped)
+            self._factors[key] = solvers.factorize(a, self.backend)
+        return self._factors[key]
+
+    def matrix(self, k_coef: float = 1.0, m_coef: float = 0.0, lumped: bool = False) -> sp.csr_matrix:
+        """k_coef K_ff + m_coef M_ff."""
+        a = self.stiffness * k_coef
+        return a + m_coef * self.mass(lumped) if m_coef else a
+
+    def factor_entries(self) -> int:
+        """Entries of the stiffness factorisation (12 bytes each), computing it if needed."""
+        return self.factor().entries
+
+    def solve(self, rhs: np.ndarray) -> np.ndarray:
+        """K_ff^-1 rhs, rhs (n_free,) or (n_free, k)."""
+        return self.factor().solve(rhs)
+
+    def solve_static(self, loads) -> np.ndarray:
+        """Displacements (n_nodes, 6) under node loads (n_nodes, 6) (N, N m); residual checked."""
+        f = np.asarray(loads, dtype=float).reshape(-1)[self.free]
+        return self.expand(solvers.solve_checked(self.factor(), self.stiffness, f))
+
+    # ---- derived data ------------------------------------------------------------
+    def modes(self, k: int, lumped: bool = False):
+        """Lowest ``k`` frequencies (Hz) and mass-normalised vectors (k, n_free); the same
+        arrays for a repeated request."""
+        key = (int(k), bool(lumped))
+        if key not in self._modes:
+            self._modes[key] = solvers.lowest_modes(self.stiffness, self.mass(lumped), int(k), self.factor())
+        return self._modes[key]
+
+    def flexibility(self, dofs: np.ndarray, k_coef: float = 1.0, m_coef: float = 0.0,
+                    lumped: bool = False) -> np.ndarray:
+        """(k_coef K + m_coef M)^-1 at the free DOF numbers ``dofs`` (|S|, |S|), from
+        multi-RHS solves in chunks: memory O(factor + |S|^2 + n_free x chunk), never
+        n_free x |S|. Kept per DOF set and matrix."""
+        dofs = np.asarray(dofs, dtype=np.int64)
+        if dofs.size and (dofs.min() < 0 or dofs.max() >= self.n):
+            raise InputError(f"flexibility: DOF numbers must lie in 0..{self.n - 1}")
+        key = (dofs.tobytes(), float(k_coef), float(m_coef), bool(lumped))
+        if key not in self._flex:
+            fac = self.factor(k_coef, m_coef, lumped)
+            out = np.zeros((len(dofs), len(dofs)))
+            for start in range(0, len(dofs), FLEXIBILITY_CHUNK):
+                cols = dofs[start : start + FLEXIBILITY_CHUNK]
+                rhs = np.zeros((self.n, len(cols)))
+                rhs[cols, np.arange(len(cols))] = 1.0
+                out[:, start : start + len(cols)] = fac.solve(rhs)[dofs]
+            self._flex[key] = 0.5 * (out + out.T)
+        return self._flex[key]
+
+    def max_frequency_rad_s(self, iterations: int = 80) -> float:
+        """Largest eigenvalue of M_lumped^-1 K (rad/s) by power iteration with the
+        matrix-free K (from below); computed once."""
+        if self._omega_max is None:
+            minv = self.inverse_lumped_mass()
+            op = self.model.stiffness_operator()
+            x = np.random.default_rng(12345).standard_normal((self.n_nodes, 6)) * self.free_mask()
+            lam = 0.0
+            for _ in range(iterations):
+                y = minv * op.apply(x)
+                lam_new = float(np.vdot(x, y) / np.vdot(x, x))
+                x = y / np.abs(y).max()
+                converged = abs(lam_new - lam) < 1e-6 * abs(lam_new)
+                lam = lam_new
+                if converged:
+                    break
+            self._omega_max = float(np.sqrt(max(lam, 0.0)))
+        return self._omega_max
+
+    def lumped_mass_diagonal(self) -> np.ndarray:
+        """(n_nodes, 6) lumped mass at the free DOFs (zero elsewhere), kg and kg m^2."""
+        return self.model.mass(lumped=True).diagonal().reshape(-1, 6) * self.free_mask()
+
+    def inverse_lumped_mass(self) -> np.ndarray:
+        """(n_nodes, 6) 1 / lumped mass at the free DOFs (zero elsewhere)."""
+        m = self.lumped_mass_diagonal()
+        free = self.free_mask() > 0
+        bad = np.argwhere(free & ~(m > 0))
+        if len(bad):
+            node, dof = bad[0]
+            raise InputError(f"explicit: node {node} DOF {dof} is free but has no lumped mass (rho = 0?)")
+        return np.where(free, 1.0 / np.where(free, m, 1.0), 0.0)
