@@ -37,17 +37,20 @@ def test_out_under_a_file_is_refused_before_simulating(tmp_path, capsys, no_simu
     assert "--out" in err and str(blocker) in err and "not a folder" in err and "Traceback" not in err
 
 
-@pytest.mark.skipif(os.geteuid() == 0, reason="root may write anywhere")
-def test_unwritable_out_is_refused_before_simulating(tmp_path, capsys, no_simulation):
+def test_unwritable_out_is_refused_before_simulating(tmp_path, capsys, monkeypatch, no_simulation):
     locked = tmp_path / "locked"
     locked.mkdir()
     locked.chmod(0o500)
+    real_access = os.access
+    # root may write anywhere: deny as the file system would for another user
+    monkeypatch.setattr(os, "access", lambda p, mode: False if (os.fspath(p) == str(locked) and mode & os.W_OK)
+                        else real_access(p, mode))
     try:
         assert main(RUN + ["--out", str(locked / "run")]) == 2
     finally:
         locked.chmod(0o700)
     err = capsys.readouterr().err
-    assert "--out" in err and "not writable" in err
+    assert "--out" in err and str(locked) in err and "not writable" in err and "Traceback" not in err
 
 
 def test_non_empty_folder_that_is_not_a_run_folder_is_refused_and_left_alone(tmp_path, capsys, no_simulation):
@@ -251,4 +254,7 @@ def test_measured_roughness_from_csv_names_the_file(tmp_path):
         MeasuredRoughness.from_csv(path)
     x = np.linspace(0.0, 10.0, 11)
     np.savetxt(path, np.c_[x, 0 * x, 0 * x], delimiter=",")
-    assert MeasuredRoughness.from_csv(path).x_m[-1] == 10.0
+    road = MeasuredRoughness.from_csv(path)
+    assert road.x_m[-1] == 10.0
+    with pytest.raises(InputError, match=r"roughness.profile_csv = .*p.csv.*x = 12.0 m is outside"):
+        road.profile(np.array([5.0, 12.0]), 0.0)

@@ -43,6 +43,42 @@ def _rel(a, b, scale=None):
     return np.abs(np.asarray(a) - np.asarray(b)).max() / scale
 
 
+# ------------------------------------------------------------------ kernel layouts
+
+
+def test_kernel_rows_are_built_by_field_name_and_geom_columns_mean_what_they_are_named():
+    from dataclasses import dataclass
+
+    from tivbi.fem import layouts
+
+    fem = _fem()
+
+    @dataclass(frozen=True)
+    class Reordered:          # the ShellSection fields in another order
+        rho: float
+        t: float
+        nu: float
+        E: float
+
+    a = layouts.shell_material_rows([fem.ShellSection(E=2e11, nu=0.3, t=0.02, rho=7850.0)])
+    b = layouts.shell_material_rows([Reordered(rho=7850.0, t=0.02, nu=0.3, E=2e11)])
+    assert np.array_equal(a, b) and a[0, layouts.SHELL_MATERIAL.t] == 0.02
+    P = layouts.LINE_PROPS
+    tr = layouts.line_props_rows([fem.TrussSection(E=2e11, A=1e-3, rho=7850.0)], layouts.TRUSS)[0]
+    assert (tr[P.kind], tr[P.E], tr[P.A], tr[P.rho], tr[P.Iy]) == (layouts.TRUSS, 2e11, 1e-3, 7850.0, 0.0)
+    bm = layouts.line_props_rows([fem.BeamSection(E=1, G=2, A=3, Iy=4, Iz=5, J=6, rho=7)], layouts.BEAM)[0]
+    assert [bm[getattr(P, k)] for k in ("E", "G", "A", "Iy", "Iz", "J", "rho")] == [1, 2, 3, 4, 5, 6, 7]
+    # geom of a warped element: frame rows and the node offsets along e3
+    nodes = np.array([[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [1.1, 0.9, 0.15], [-0.1, 1.0, 0.0]])
+    m = _shell_model(nodes, [[0, 1, 2, 3]])
+    g, G = m._shell_data("K")[1][0], layouts.SHELL_GEOM
+    e3 = np.cross(nodes[2] - nodes[0], nodes[3] - nodes[1])
+    e3 /= np.linalg.norm(e3)
+    assert np.allclose(g[[G.e3x, G.e3y, G.e3z]], e3, atol=1e-15)
+    assert np.allclose(g[[G.z0, G.z1, G.z2, G.z3]], (nodes - nodes.mean(axis=0)) @ e3, atol=1e-15)
+    assert G.width == 13 and G.e1x + 8 == G.e3z
+
+
 # ------------------------------------------------------------------ patch tests
 
 
@@ -93,6 +129,25 @@ def test_patch_constant_membrane_and_bending_states_give_exact_stresses_to_1e_10
     assert np.abs(r.Q).max() <= 1e-10 * D * 1e-3 / T
 
 
+@pytest.mark.parametrize("case", ["warped_element", "cylinder_patch"])
+def test_rigid_body_motions_of_warped_and_curved_shells_give_zero_stress_to_1e_12(case):
+    """Through the rigid links (warping correction) a rigid motion of warped
+    elements strains nothing: every resultant vanishes (relative to those of a
+    random field)."""
+    if case == "warped_element":
+        nodes, quads = np.array([[0.0, 0, 0], [1.0, 0, 0], [1.1, 0.9, 0.15], [-0.1, 1.0, 0]]), [[0, 1, 2, 3]]
+    else:
+        nodes, quads = sp.cylinder_patch(4)
+    m = _shell_model(nodes, quads)
+    rb = sp.rigid_body_modes(nodes)                                     # (6, n, 6)
+    rng = np.random.default_rng(1)
+    ref = m.shell_resultants(rng.standard_normal(rb.shape[1:]))
+    got = m.shell_resultants(rb, at="gauss")
+    worst = max(np.abs(getattr(got, k)).max() / np.abs(getattr(ref, k)).max() for k in ("N", "M", "Q"))
+    print(f"\n[stress] rigid-body motions, {case}: max |resultant| / random-field scale {worst:.1e}")
+    assert worst <= 1e-12
+
+
 def test_inplane_bending_of_one_rectangle_exact_at_gauss_points_with_recovered_qm6_modes_1e_10():
     """Pure in-plane bending u = k x y, v = -k (x^2 + nu y^2)/2 lies in the span of
     the bilinear + QM6 incompatible field: with the amplitudes recovered by the
@@ -130,29 +185,54 @@ def navier_ss_centre_moment(q, a, nu, terms=401):
     return float(np.sum(16 * q * a**2 / np.pi**4 * sign * (mm**2 + nu * nn**2) / (mm * nn * (mm**2 + nn**2) ** 2)))
 
 
-def _plate_centre(support):
+PLATE_Q = 1.0e3   # Pa, downward
+
+
+def _plate(support):
     """32 x 32 plate (a = 10 m, t = 0.1 m, nu = 0.3) under q = 1 kPa downward
-    (consistent nodal loads): the node-averaged (area-weighted, the 4 elements
-    around the centre node) moment tensor and bottom stress at the centre."""
-    n, q = 32, 1.0e3
+    (consistent nodal loads); ux, uy, rz fixed everywhere (pure bending);
+    "ss": hard simple support, "clamped": all edge DOFs fixed."""
+    n = 32
     p = sp.square_plate(n, 0.1, "ss")
     if support == "clamped":
         _, _, _, i, j = sp.grid(n, n)
         edge = np.flatnonzero((i == 0) | (i == n) | (j == 0) | (j == n))
         p.fixed = [(np.arange(p.n_nodes), ("ux", "uy", "rz")), (edge, sp.DOF_NAMES)]
     m = sp.make_model(p)
-    u = m.solve_static(sp.consistent_pressure_loads(p.nodes, p.quads, (0.0, 0.0, -q)))
+    u = m.solve_static(sp.consistent_pressure_loads(p.nodes, p.quads, (0.0, 0.0, -PLATE_Q)))
+    return m, u
+
+
+@pytest.fixture(scope="module")
+def ss_plate():
+    return _plate("ss")
+
+
+def _centre_values(m, u):
+    """Node-averaged (area-weighted: the 4 elements around the centre node)
+    moment tensor (global axes) and bottom stress at the plate centre."""
     r = m.shell_resultants(u)
     M = r.M
-    Ml = np.stack([np.stack([M[:, 0], M[:, 2], 0 * M[:, 0]], -1), np.stack([M[:, 2], M[:, 1], 0 * M[:, 0]], -1),
+    z = np.zeros(len(M))
+    Ml = np.stack([np.stack([M[:, 0], M[:, 2], z], -1), np.stack([M[:, 2], M[:, 1], z], -1),
                    np.zeros((len(M), 3))], -2)
     Mg = np.einsum("eai,eab,ebj->eij", r.frames, Ml, r.frames)
-    c = sp.node_id(n, n // 2, n // 2)
-    return m.nodal_average(Mg)[c], m.nodal_average(m.shell_stress(u, "bottom"))[c], q, 10.0, 0.1
+    c = sp.node_id(32, 16, 16)
+    return m.nodal_average(Mg)[c], m.nodal_average(m.shell_stress(u, "bottom"))[c]
 
 
-def test_ss_plate_32x32_uniform_pressure_centre_moment_within_2pc_of_navier():
-    M, s_bottom, q, a, t = _plate_centre("ss")
+def navier_ss_qx(x, y, q, a, terms=801):
+    """Navier series of the transverse shear Qx (z up, load q downward)."""
+    mm = np.arange(1, terms, 2)[:, None]
+    nn = np.arange(1, terms, 2)[None, :]
+    al, be = mm * np.pi / a, nn * np.pi / a
+    w_times_d = 16 * (-q) / (np.pi**6 * mm * nn * (mm**2 / a**2 + nn**2 / a**2) ** 2)
+    return float(np.sum(w_times_d * (al**2 + be**2) * al * np.cos(al * x) * np.sin(be * y)))
+
+
+def test_ss_plate_32x32_uniform_pressure_centre_moment_within_2pc_of_navier(ss_plate):
+    M, s_bottom = _centre_values(*ss_plate)
+    q, a, t = PLATE_Q, 10.0, 0.1
     ref = navier_ss_centre_moment(q, a, 0.3)
     ratio = -M[0, 0] / ref   # sagging: Mxx < 0 (bottom in tension)
     print(f"\n[stress] SS plate 32x32: Navier Mx = {ref / (q * a * a):.5f} q a^2; "
@@ -164,10 +244,26 @@ def test_ss_plate_32x32_uniform_pressure_centre_moment_within_2pc_of_navier():
     assert abs(M[0, 1]) <= 1e-6 * ref
 
 
+def test_ss_plate_transverse_shear_qx_on_the_centre_strip_within_2pc_of_navier(ss_plate):
+    """MITC4 shear recovery: Qx at the centres of the elements next to the centre
+    line y = a/2, 0 < x < 3 m (edge value of the series: -0.337 q a)."""
+    m, u = ss_plate
+    q, a = PLATE_Q, 10.0
+    r = m.shell_resultants(u)
+    qx = np.einsum("ea,ea->e", r.frames[:, :2, 0], r.Q)     # global x component
+    cen = m.nodes[m.shells.connectivity].mean(axis=1)
+    sel = np.flatnonzero(np.isclose(cen[:, 1], a / 2 - a / 64) & (cen[:, 0] < 3.0))
+    ratio = np.array([qx[e] / navier_ss_qx(cen[e, 0], cen[e, 1], q, a) for e in sel])
+    print(f"\n[stress] SS plate Qx / Navier on the centre strip: {ratio.min():.5f}..{ratio.max():.5f} "
+          f"(edge series value {navier_ss_qx(0.0, a / 2, q, a) / (q * a):.4f} q a)")
+    assert len(sel) == 10 and np.all(np.abs(ratio - 1) <= 0.02)
+
+
 def test_clamped_plate_32x32_uniform_pressure_centre_moment_within_3pc_of_timoshenko():
     """Reference 0.0231 q a^2 (Timoshenko & Woinowsky-Krieger, nu = 0.3; the more
     accurate series value is about 0.0229 q a^2)."""
-    M, s_bottom, q, a, t = _plate_centre("clamped")
+    M, s_bottom = _centre_values(*_plate("clamped"))
+    q, a, t = PLATE_Q, 10.0, 0.1
     ref = 0.0231 * q * a * a
     ratio = -M[0, 0] / ref
     print(f"\n[stress] clamped plate 32x32: computed/0.0231 q a^2 = {ratio:.5f}, "
@@ -342,7 +438,7 @@ def test_mixed_model_truss_forces_are_EA_du_over_L_for_any_u_and_beams_come_firs
     assert _rel(f[:, 0, :3], f[:, 1, :3]) <= 1e-12
     # several vectors at once = one at a time
     U = np.stack([u, 2 * u, -u])
-    assert np.allclose(m.beam_forces(U), np.stack([f, 2 * f, -f]), rtol=1e-13, atol=0)
+    assert _rel(m.beam_forces(U), np.stack([f, 2 * f, -f])) <= 1e-14
 
 
 # ------------------------------------------------------------------ rows, batches
@@ -389,7 +485,7 @@ def test_stress_of_k_vectors_at_once_equals_one_at_a_time(warped):
     batch = m.shell_stress(U, "top")
     assert batch.shape == (3, len(m.shells), 3, 3)
     for k in range(3):
-        assert np.allclose(batch[k], m.shell_stress(U[k], "top"), rtol=1e-14, atol=0)
+        assert _rel(batch[k], m.shell_stress(U[k], "top")) <= 1e-14
     r = m.shell_resultants(U.reshape(3, -1))
     assert r.N.shape == (3, len(m.shells), 3) and r.Q.shape == (3, len(m.shells), 2)
     f = r.frames
@@ -434,8 +530,10 @@ def test_nodal_average_is_area_weighted_and_nan_off_the_shells():
     assert avg[[2, 5]] == pytest.approx([5.0, 5.0]) and np.isnan(avg[6])
     only_a = m.nodal_average(np.array([1.0, 5.0]), tags="a")
     assert only_a[1] == 1.0 and np.isnan(only_a[2])
-    batch = m.nodal_average(np.arange(2 * 2 * 9, dtype=float).reshape(2, 2, 3, 3))
-    assert batch.shape == (2, 7, 3, 3)
+    batch = m.nodal_average(np.arange(3 * 2 * 9, dtype=float).reshape(3, 2, 3, 3))   # (k, ne, 3, 3)
+    assert batch.shape == (3, 7, 3, 3)
+    square = np.arange(2 * 2 * 9, dtype=float).reshape(2, 2, 3, 3)                    # k == ne: say which
+    assert np.array_equal(m.nodal_average(square, axis=1)[1], m.nodal_average(square[1]), equal_nan=True)
 
 
 # ------------------------------------------------------------------ bad input
@@ -458,6 +556,8 @@ def test_bad_input_raises_input_error_naming_field_value_and_choices(warped):
         m.beam_forces(np.zeros((2, 3)))
     bad = u.copy()
     bad[0, 0] = np.nan
+    with pytest.raises(InputError, match=r"u: shape \(0, \d+, 6\) holds no displacement field"):
+        m.shell_stress(np.zeros((0, len(m.nodes), 6)))
     with pytest.raises(InputError, match=r"u: contains non-finite"):
         m.shell_resultants(bad)
     with pytest.raises(InputError, match=r"elements: shell element id 99 outside 0\.\.11"):

@@ -14,7 +14,7 @@ import importlib
 import sys
 import traceback
 
-from tivbi import __version__
+from tivbi import __version__, progress
 from tivbi.errors import InputError
 
 
@@ -77,6 +77,7 @@ def main(argv: list[str] | None = None) -> int:
     if args.command is None:
         parser.print_help()
         return 0
+    progress.enable()
     try:
         _, module, _, run = COMMANDS[args.command]
         return int(getattr(importlib.import_module(module), run)(args) or 0)

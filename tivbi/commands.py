@@ -86,7 +86,7 @@ def run(args) -> int:
     else:
         out = Path(args.out)
     check_out_folder(out, "--out")  # before simulating: a bad --out fails in a second, not after the run
-    result, summary = run_case(case, progress=True)
+    result, summary = run_case(case)
     files = write_run_folder(result, summary, out, pvd=bool(args.frames))
     print(f"case {case.name}: {result.method}, {summary['n_steps']} steps of {summary['dt_s']:.2e} s, "
           f"{summary['n_modes']} modes below {summary['cutoff_hz']:.1f} Hz, {summary['n_dof']} DOF")

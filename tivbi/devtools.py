@@ -10,7 +10,7 @@ from pathlib import Path
 #: packages and modules of tivbi, lowest layer first; a module may import from its
 #: own layer and those before it, never from a later one
 LAYERS: tuple[tuple[str, ...], ...] = (
-    ("errors", "validate", "resources", "backend", "sections"),
+    ("errors", "validate", "resources", "progress", "backend", "sections"),
     ("fem", "mesh", "roughness", "vehicles"),
     ("case",),
     ("presets",),
@@ -57,15 +57,19 @@ def _imported_units(tree: ast.AST) -> set[str]:
 
 
 def upward_imports() -> list[str]:
-    """'module imports unit (layer a -> b)' for each import that goes up the layers."""
+    """'module imports unit (layer a -> b)' for each import that goes up the layers,
+    and each unit missing from LAYERS."""
     problems = []
+    units = {_unit(p) for p in ROOT.rglob("*.py")} - {"__init__"}
+    known = {u for names in LAYERS for u in names}
+    problems += [f"tivbi.{u} is in no layer of tivbi.devtools.LAYERS" for u in sorted(units - known)]
     for path in sorted(ROOT.rglob("*.py")):
         unit = _unit(path)
-        if unit == "__init__":
+        if unit not in known:
             continue
         here = layer_of(unit)
         tree = ast.parse(path.read_text(), filename=str(path))
-        for other in sorted(_imported_units(tree)):
+        for other in sorted(_imported_units(tree) & known):
             if layer_of(other) > here:
                 problems.append(f"{path.relative_to(ROOT.parent)} imports tivbi.{other} "
                                 f"(layer {here} {unit} -> layer {layer_of(other)} {other})")

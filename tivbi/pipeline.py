@@ -64,14 +64,14 @@ def forget_bridges() -> None:
     _bridge.cache_clear()
 
 
-def simulate_case(case: Case, method: str | None = None, progress: bool = False):
+def simulate_case(case: Case, method: str | None = None):
     """:func:`tivbi.vbi.simulate` on the case's own bridge (built or reused)."""
-    return simulate(case, bridge_of(case.bridge), method, progress=progress)
+    return simulate(case, bridge_of(case.bridge), method)
 
 
-def run_case(case: Case, method: str | None = None, cutoff_hz=2.0, progress: bool = False):
+def run_case(case: Case, method: str | None = None, cutoff_hz=2.0):
     """Simulate ``case`` and summarise it: (result, summary)."""
-    result = simulate_case(case, method, progress=progress)
+    result = simulate_case(case, method)
     return result, summarise(result, cutoff_hz)
 
 

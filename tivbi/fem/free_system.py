@@ -2,15 +2,21 @@
 solves, modes and flexibilities. Everything that solves with the model's
 matrices (static, modal, implicit, explicit) goes through one FreeSystem, which
 keeps what it computes (factorisations per matrix combination, modes per count,
-flexibility blocks per DOF set) until the model changes.
+flexibility blocks per DOF set) until the model changes, and, with a store
+folder attached (:meth:`FreeSystem.attach_store`), keeps modes and flexibility
+blocks on disk for other processes working on the same bridge.
 """
 from __future__ import annotations
 
+import hashlib
+import os
+from pathlib import Path
 from typing import TYPE_CHECKING, Callable
 
 import numpy as np
 import scipy.sparse as sp
 
+from tivbi import progress
 from tivbi.errors import InputError
 from tivbi.fem import solvers
 
@@ -41,6 +47,33 @@ class FreeSystem:
         self._modes: dict = {}
         self._flex: dict = {}
         self._omega_max: float | None = None
+        self._store: Path | None = None
+
+    def attach_store(self, folder) -> None:
+        """Keep modes and flexibility blocks in ``folder`` too (created if needed): a
+        request finds them there before computing, and what is computed is written
+        there (atomically). The folder must belong to this model and backend only
+        (the caller keys it, e.g. by the bridge's inputs and the code version)."""
+        self._store = Path(folder)
+        self._store.mkdir(parents=True, exist_ok=True)
+
+    def _stored(self, name: str, compute: Callable[[], dict]) -> dict:
+        """Arrays of ``compute()``, read from / written to the store when attached."""
+        if self._store is None:
+            return compute()
+        path = self._store / f"{name}.npz"
+        if path.is_file():
+            try:
+                with np.load(path) as f:
+                    return {k: f[k] for k in f.files}
+            except (OSError, ValueError, EOFError):  # a torn or foreign file: compute again
+                path.unlink(missing_ok=True)
+        arrays = compute()
+        tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
+        with open(tmp, "wb") as f:
+            np.savez(f, **arrays)
+        os.replace(tmp, path)
+        return arrays
 
     # ---- matrices -------------------------------------------------------------
     def reduce(self, a: sp.spmatrix) -> sp.csr_matrix:
@@ -83,7 +116,9 @@ class FreeSystem:
             a = self.stiffness * k_coef if k_coef != 1.0 else self.stiffness
             if m_coef:
                 a = a + m_coef * self.mass(lumped)
-            self._factors[key] = solvers.factorize(a, self.backend)
+            what = "K" if not m_coef else "K + a M"
+            with progress.phase(f"factorising {what} ({self.n} free DOF, {self.backend})"):
+                self._factors[key] = solvers.factorize(a, self.backend)
         return self._factors[key]
 
     def matrix(self, k_coef: float = 1.0, m_coef: float = 0.0, lumped: bool = False) -> sp.csr_matrix:
@@ -110,7 +145,14 @@ class FreeSystem:
         arrays for a repeated request."""
         key = (int(k), bool(lumped))
         if key not in self._modes:
-            self._modes[key] = solvers.lowest_modes(self.stiffness, self.mass(lumped), int(k), self.factor())
+
+            def compute():
+                with progress.phase(f"{int(k)} lowest modes ({self.n} free DOF)"):
+                    f, v = solvers.lowest_modes(self.stiffness, self.mass(lumped), int(k), self.factor())
+                return {"frequencies_hz": f, "vectors": v}
+
+            arrays = self._stored(f"modes-{int(k)}-{'lumped' if lumped else 'consistent'}", compute)
+            self._modes[key] = arrays["frequencies_hz"], arrays["vectors"]
         return self._modes[key]
 
     def flexibility(self, dofs: np.ndarray, k_coef: float = 1.0, m_coef: float = 0.0,
@@ -123,14 +165,21 @@ class FreeSystem:
             raise InputError(f"flexibility: DOF numbers must lie in 0..{self.n - 1}")
         key = (dofs.tobytes(), float(k_coef), float(m_coef), bool(lumped))
         if key not in self._flex:
-            fac = self.factor(k_coef, m_coef, lumped)
-            out = np.zeros((len(dofs), len(dofs)))
-            for start in range(0, len(dofs), FLEXIBILITY_CHUNK):
-                cols = dofs[start : start + FLEXIBILITY_CHUNK]
-                rhs = np.zeros((self.n, len(cols)))
-                rhs[cols, np.arange(len(cols))] = 1.0
-                out[:, start : start + len(cols)] = fac.solve(rhs)[dofs]
-            self._flex[key] = 0.5 * (out + out.T)
+
+            def compute():
+                fac = self.factor(k_coef, m_coef, lumped)
+                out = np.zeros((len(dofs), len(dofs)))
+                with progress.bar(len(dofs), f"flexibility at {len(dofs)} wheel-path DOFs", unit="DOF") as bar:
+                    for start in range(0, len(dofs), FLEXIBILITY_CHUNK):
+                        cols = dofs[start : start + FLEXIBILITY_CHUNK]
+                        rhs = np.zeros((self.n, len(cols)))
+                        rhs[cols, np.arange(len(cols))] = 1.0
+                        out[:, start : start + len(cols)] = fac.solve(rhs)[dofs]
+                        bar.update(len(cols))
+                return {"flexibility": 0.5 * (out + out.T)}
+
+            digest = hashlib.sha1(np.asarray([k_coef, m_coef, float(lumped)]).tobytes() + key[0]).hexdigest()[:16]
+            self._flex[key] = self._stored(f"flexibility-{digest}", compute)["flexibility"]
         return self._flex[key]
 
     def max_frequency_rad_s(self, iterations: int = 80) -> float:

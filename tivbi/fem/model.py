@@ -10,7 +10,7 @@ from dataclasses import dataclass
 import numpy as np
 import scipy.sparse as sp
 
-from tivbi import backend
+from tivbi import backend, progress
 from tivbi.fem import layouts, line_kernels, shell_kernels, solvers
 from tivbi.fem.assembly import BlockPattern
 from tivbi.fem.operator import ElementOperator, dense_products
@@ -295,16 +295,18 @@ class Model:
     def stiffness(self) -> sp.csr_matrix:
         """Assembled stiffness K (6n x 6n, N/m), node springs included, supports not applied."""
         if "K" not in self._cache:
-            mats = [self._shell_matrices("K"), self._line_matrices("K")]
-            self._cache["K"] = self._pattern().assemble(mats, self._springs)
+            with progress.phase(f"assembling K ({6 * self.n_nodes} DOF)"):
+                mats = [self._shell_matrices("K"), self._line_matrices("K")]
+                self._cache["K"] = self._pattern().assemble(mats, self._springs)
         return self._cache["K"]
 
     def mass(self, lumped: bool = False) -> sp.csr_matrix:
         """Assembled mass M (6n x 6n, kg and kg m^2), consistent or lumped (diagonal)."""
         key = "ML" if lumped else "M"
         if key not in self._cache:
-            mats = [self._shell_matrices(key), self._line_matrices(key)]
-            self._cache[key] = self._pattern().assemble(mats)
+            with progress.phase(f"assembling {'lumped ' if lumped else ''}M ({6 * self.n_nodes} DOF)"):
+                mats = [self._shell_matrices(key), self._line_matrices(key)]
+                self._cache[key] = self._pattern().assemble(mats)
         return self._cache[key]
 
     def stiffness_operator(self) -> ElementOperator:

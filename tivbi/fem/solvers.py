@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import ctypes
 import os
+import time
 import weakref
 from typing import Protocol
 
@@ -196,8 +197,15 @@ class PardisoFactor:
             ip[i - 1] = v
         self._perm = np.zeros(1, dtype=np.int32)
         self._finalizer = weakref.finalize(self, _release, self._fn, self._pt, self.n, ip)
-        self._call(12, np.zeros(1), np.zeros(1), 1)  # analysis + numerical factorisation
+        t0 = time.perf_counter()
+        self._call(11, np.zeros(1), np.zeros(1), 1)  # ordering and symbolic factorisation
+        t1 = time.perf_counter()
+        self._call(22, np.zeros(1), np.zeros(1), 1)  # numerical factorisation
+        #: seconds of the ordering (phase 11) and numerical (phase 22) factorisation
+        self.timings = {"analysis_s": t1 - t0, "numerical_s": time.perf_counter() - t1}
         self._entries = int(ip[17])
+        #: PARDISO's peak memory (KB): analysis, and factor + solve (iparm 15, 16 + 17)
+        self.memory_kb = {"analysis": int(ip[14]), "factor_solve": int(ip[15]) + int(ip[16])}
 
     def _call(self, phase: int, b: np.ndarray, x: np.ndarray, nrhs: int) -> None:
         i32 = lambda v: ctypes.byref(ctypes.c_int32(v))  # noqa: E731

@@ -25,6 +25,7 @@ from dataclasses import dataclass
 from typing import NamedTuple
 
 import numpy as np
+import scipy.sparse as sp
 
 from tivbi import backend
 from tivbi.errors import InputError
@@ -99,8 +100,10 @@ def displacement_batch(model, u, what: str = "u"):
     else:
         raise InputError(
             f"{what}: shape {a.shape} is not accepted: give ({n}, 6) or ({6 * n},) for one displacement "
-            f"field, (k, {n}, 6) or (k, {6 * n}) for k of them"
+            f"field, (k, {n}, 6) or (k, {6 * n}) for k >= 1 of them"
         )
+    if not len(batch):
+        raise InputError(f"{what}: shape {a.shape} holds no displacement field (k = 0): give k >= 1")
     if not np.all(np.isfinite(batch)):
         raise InputError(f"{what}: contains non-finite values")
     return np.ascontiguousarray(batch), single
@@ -117,33 +120,47 @@ def _need(count: int, what: str, method: str, adder: str) -> None:
         raise InputError(f"{method}: the model has no {what} (add them with Model.{adder})")
 
 
+def _node_major(batch: np.ndarray) -> np.ndarray:
+    """(k, n, 6) -> contiguous (n, k, 6), as the product kernels read it."""
+    return np.ascontiguousarray(batch.transpose(1, 0, 2))
+
+
 # ---------------------------------------------------------------------- shells
 
 
-def shell_operator(model, at: str = "centre") -> np.ndarray:
-    """Resultant operators (ne, npt, 8, 24) of the model's shells, kept in the
-    model's cache until it changes."""
-    from tivbi.fem.model import DRILLING_FACTOR
-
+def shell_operator(model, at: str = "centre", elements=None) -> np.ndarray:
+    """Resultant operators (ne, npt, 8, 24) of the model's shells (1.5 kB per
+    element and point), kept in the model's cache until it changes; with
+    ``elements`` (ids) only theirs, (m, npt, 8, 24), from the cache if it is
+    there, else computed for them alone and not kept."""
     at = _choice("at", at, tuple(POINTS))
     key = ("stress_operator", at)
     cache = model._cache
-    if key not in cache:
-        backend.ensure()
-        shells = model.shells
-        ne = len(shells)
-        _, geom = model._shell_data("K")
-        pts = POINTS[at]
-        op = np.zeros((ne, len(pts), 8, 24))
-        if ne:
-            xe = np.ascontiguousarray(model.nodes[shells.connectivity])
-            mat = np.ascontiguousarray(layouts.shell_material_rows(shells.sections)[shells.section_index])
-            stress_kernels.shell_resultant_operator(
-                xe, mat, np.ascontiguousarray(geom), DRILLING_FACTOR, np.ascontiguousarray(pts), op,
-                np.zeros((ne, 16, 4)), np.zeros((ne, 4, 16)),
-            )
+    if key in cache:
+        return cache[key] if elements is None else cache[key][elements]
+    op = _compute_operator(model, at, np.arange(len(model.shells)) if elements is None else elements)
+    if elements is None:
         cache[key] = op
-    return cache[key]
+    return op
+
+
+def _compute_operator(model, at: str, ids: np.ndarray) -> np.ndarray:
+    from tivbi.fem.model import DRILLING_FACTOR
+
+    backend.ensure()
+    shells = model.shells
+    _, geom = model._shell_data("K")
+    pts = POINTS[at]
+    ne = len(ids)
+    op = np.zeros((ne, len(pts), 8, 24))
+    if ne:
+        xe = np.ascontiguousarray(model.nodes[shells.connectivity[ids]])
+        mat = layouts.shell_material_rows(shells.sections)[shells.section_index[ids]]
+        stress_kernels.shell_resultant_operator(
+            xe, np.ascontiguousarray(mat), np.ascontiguousarray(geom[ids]), DRILLING_FACTOR,
+            np.ascontiguousarray(pts), op, np.zeros((ne, 16, 4)), np.zeros((ne, 4, 16)),
+        )
+    return op
 
 
 def shell_frames(model) -> np.ndarray:
@@ -162,9 +179,9 @@ def _resultant_values(model, u, at, method):
     _need(len(model.shells), "shells", method, "add_shells")
     batch, single = displacement_batch(model, u)
     op = shell_operator(model, at)
-    out = np.zeros((len(batch), op.shape[0], op.shape[1], 8))
+    out = np.empty((len(batch), op.shape[0], op.shape[1], 8))
     conn = np.ascontiguousarray(model.shells.connectivity, dtype=np.int32)
-    stress_kernels.shell_resultant_products(op, conn, batch, out)
+    stress_kernels.shell_resultant_products(op, conn, _node_major(batch), out)
     if at == "centre":
         out = out[:, :, 0]
     return (out[0] if single else out), single
@@ -174,9 +191,9 @@ def shell_resultants(model, u, at: str = "centre") -> ShellResultants:
     res, _ = _resultant_values(model, u, at, "shell_resultants")
     r = layouts.SHELL_RESULTANTS
     return ShellResultants(
-        N=np.ascontiguousarray(res[..., r.Nxx:r.Nxy + 1]),
-        M=np.ascontiguousarray(res[..., r.Mxx:r.Mxy + 1]),
-        Q=np.ascontiguousarray(res[..., r.Qxz:r.Qyz + 1]),
+        N=res[..., r.Nxx:r.Nxy + 1],
+        M=res[..., r.Mxx:r.Mxy + 1],
+        Q=res[..., r.Qxz:r.Qyz + 1],
         frames=shell_frames(model),
         thickness=shell_thickness(model),
     )
@@ -236,7 +253,7 @@ def stress_rows(model, elements, surface: str = "top", component: str = "sxx") -
     bad = ids[(ids < 0) | (ids >= ne)]
     if len(bad):
         raise InputError(f"elements: shell element id {int(bad[0])} outside 0..{ne - 1}")
-    op = shell_operator(model, "centre")[ids, 0]  # (m, 8, 24)
+    op = shell_operator(model, "centre", ids)[:, 0]  # (m, 8, 24)
     if component in RESULTANT_COMPONENTS:
         weights = op[:, getattr(layouts.SHELL_RESULTANTS, component)]
     else:
@@ -267,7 +284,7 @@ def line_forces(model, u) -> tuple[np.ndarray, bool]:
         xe = np.ascontiguousarray(model.nodes[conn])
         stress_kernels.line_end_forces(
             xe, np.ascontiguousarray(up), np.ascontiguousarray(ke), np.ascontiguousarray(conn, dtype=np.int32),
-            batch, out,
+            _node_major(batch), out,
         )
     return out, single
 
@@ -343,13 +360,13 @@ def nodal_average(model, values, tags=None, axis=None) -> np.ndarray:
         use = np.array([t in wanted for t in shells.tags], dtype=bool)
     w = shell_areas(model) * use
     vv = np.moveaxis(v, axis, 0)  # (ne, ...)
-    num = np.zeros((model.n_nodes, *vv.shape[1:]))
-    den = np.zeros(model.n_nodes)
     conn = shells.connectivity
-    for a in range(4):
-        np.add.at(num, conn[:, a], w.reshape(-1, *([1] * (vv.ndim - 1))) * vv)
-        np.add.at(den, conn[:, a], w)
+    incidence = sp.csr_matrix(
+        (np.repeat(w, 4), (conn.ravel(), np.repeat(np.arange(ne), 4))), shape=(model.n_nodes, ne)
+    )
+    num = incidence @ vv.reshape(ne, -1)
+    den = np.asarray(incidence.sum(axis=1)).ravel()
     with np.errstate(invalid="ignore", divide="ignore"):
-        avg = num / den.reshape(-1, *([1] * (vv.ndim - 1)))
+        avg = num / den[:, None]
     avg[den == 0] = np.nan
-    return np.moveaxis(avg, 0, axis)
+    return np.moveaxis(avg.reshape(model.n_nodes, *vv.shape[1:]), 0, axis)

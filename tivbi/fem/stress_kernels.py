@@ -222,14 +222,15 @@ def shell_resultant_products(
     u: ti.types.ndarray(dtype=ti.f64, ndim=3),
     out: ti.types.ndarray(dtype=ti.f64, ndim=4),
 ):
-    """out (k, ne, npt, 8) = op[e] u_e for the k displacement vectors u (k, n, 6)."""
+    """out (k, ne, npt, 8) = op[e] u_e for k displacement vectors u (n, k, 6)
+    (node-major: the k values of a node lie together)."""
     for e in range(op.shape[0]):
-        for kk in range(u.shape[0]):
+        for kk in range(u.shape[1]):
             ue = ti.Vector.zero(ti.f64, 24)
             for a in ti.static(range(4)):
                 nb = conn[e, a]
                 for c in ti.static(range(6)):
-                    ue[6 * a + c] = u[kk, nb, c]
+                    ue[6 * a + c] = u[nb, kk, c]
             for p in range(op.shape[1]):
                 for r in range(8):
                     acc = 0.0
@@ -248,15 +249,16 @@ def line_end_forces(
     out: ti.types.ndarray(dtype=ti.f64, ndim=4),
 ):
     """out (k, ne, 2, 6): section forces LINE_END_FORCES at both ends, element
-    axes, for the k displacement vectors u (k, n, 6); ke (ne, 12, 12) global."""
+    axes, for k displacement vectors u (n, k, 6) (node-major); ke (ne, 12, 12)
+    global."""
     for e in range(ke.shape[0]):
         rot, length = line_frame(xe, up, e)
-        for kk in range(u.shape[0]):
+        for kk in range(u.shape[1]):
             ue = ti.Vector.zero(ti.f64, 12)
             for a in ti.static(range(2)):
                 nb = conn[e, a]
                 for c in ti.static(range(6)):
-                    ue[6 * a + c] = u[kk, nb, c]
+                    ue[6 * a + c] = u[nb, kk, c]
             f = ti.Vector.zero(ti.f64, 12)
             for i in range(12):
                 acc = 0.0

@@ -22,6 +22,7 @@ from dataclasses import dataclass
 from tivbi.fem import Model
 from tivbi.mesh import VARIANTS, BoxGirder, Mesh, mesh_box_girder
 from tivbi.presets.from_mesh import BYTES_PER_DOF, model_from_mesh
+from tivbi import progress
 from tivbi.resources import check_memory
 from tivbi.presets.stiffeners import Rib, Stiffeners, add_stiffeners
 
@@ -96,9 +97,11 @@ def build_bridge(name: str = "paper", h: float = DEFAULT_H, variant: str = "corr
     low = estimated_dof(girder, h)
     check_memory(f"the {name} girder at h = {h:g} m (at least {low:.3g} DOF)", BYTES_PER_DOF * low,
                  "use a coarser mesh (a larger h)")
-    mesh = add_stiffeners(mesh_box_girder(girder, h), stiff, girder.diaphragm_x)
+    with progress.phase(f"meshing the {name} girder ({variant}, h = {h:g} m)"):
+        mesh = add_stiffeners(mesh_box_girder(girder, h), stiff, girder.diaphragm_x)
+        model = model_from_mesh(mesh)
     return Bridge(name=name, variant=variant, h=float(h), girder=girder, stiffeners=stiff, mesh=mesh,
-                  model=model_from_mesh(mesh))
+                  model=model)
 
 
 def estimated_dof(girder: BoxGirder, h: float) -> float:

@@ -5,7 +5,6 @@ from tivbi import validate
 from tivbi.errors import InputError
 
 from dataclasses import dataclass, field
-from pathlib import Path
 
 import numpy as np
 
@@ -27,6 +26,7 @@ class MeasuredRoughness:
     track_m: float = 1.8
     lane_center_m: float = 0.0
     patch_m: float = 0.0
+    source: str = ""  # where the profile came from (field = file), named in errors
     _integrals: tuple[np.ndarray, np.ndarray] = field(init=False, repr=False)
 
     def __post_init__(self) -> None:
@@ -78,7 +78,7 @@ class MeasuredRoughness:
         if data.shape[1] != 3:
             raise InputError(f"{where}: expected 3 columns (x, left, right) in m, found {data.shape[1]}")
         try:
-            return cls(data[:, 0], data[:, 1], data[:, 2], **kwargs)
+            return cls(data[:, 0], data[:, 1], data[:, 2], **{"source": where, **kwargs})
         except InputError as exc:
             raise InputError(f"{where}: {exc}") from None
 
@@ -86,7 +86,10 @@ class MeasuredRoughness:
         lo, hi = self.x_m[0] + 0.5 * self.patch_m, self.x_m[-1] - 0.5 * self.patch_m
         if x.size and (x.min() < lo or x.max() > hi):
             bad = x.min() if x.min() < lo else x.max()
-            raise InputError(f"x={bad} m is outside the measured record [{lo}, {hi}] m")
+            where = f"{self.source}: " if self.source else ""
+            raise InputError(f"{where}x = {bad} m is outside the measured record [{lo}, {hi}] m (x_m[0] + "
+                             "patch_m/2 to x_m[-1] - patch_m/2); the profile must cover every wheel position, "
+                             "from the approach to the end of the run")
 
     def _integral(self, x: np.ndarray, track: int) -> np.ndarray:
         """Integral of the interpolated track from x_m[0] to x (m^2)."""

@@ -18,6 +18,7 @@ from __future__ import annotations
 
 from tivbi.errors import CorruptFileError, InputError
 
+import copy
 import csv
 import json
 import os
@@ -142,7 +143,9 @@ class RunStore:
         """Delete temporary files a killed run left behind (the lock holder only:
         another study's temporary files are its runs in progress)."""
         self._need_lock("remove_partial")
-        for tmp in self.folder.glob(".*.tmp"):
+        leftovers = [*self.folder.glob(".*.tmp"), *self.out.glob(".summary.csv.*.tmp"),
+                     *self.out.glob(".study.h5.*.tmp")]
+        for tmp in leftovers:
             tmp.unlink(missing_ok=True)
 
     def has(self, key: str) -> bool:
@@ -354,9 +357,10 @@ def _raise_failure(study: Study, store: RunStore, tasks, payload: dict, exc: Exc
     after = (f"{saved} of {len(tasks)} runs are saved in {str(store.folder)!r}"
              f"{f'; {n_failed} runs failed' if n_failed > 1 else ''}; run the study again to resume")
     if isinstance(exc, InputError):
-        try:
-            new = type(exc)(f"{where}: {exc}; {after}")
-        except Exception:  # noqa: BLE001 - a subclass with another signature
+        try:  # the same kind of error (and its attributes), with the run named
+            new = copy.copy(exc)
+            new.args = (f"{where}: {exc}; {after}",)
+        except Exception:  # noqa: BLE001 - a subclass that does not copy
             new = InputError(f"{where}: {exc}; {after}")
         raise new from None
     exc.add_note(f"{where}; {after}")

@@ -13,9 +13,9 @@ from dataclasses import dataclass, field
 from importlib import resources
 from pathlib import Path
 
+from tivbi import validate
 from tivbi.case import Case
 from tivbi.case import read_toml
-from tivbi import validate
 
 
 def run_settings(cutoff_hz: float) -> dict:

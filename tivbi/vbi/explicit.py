@@ -105,7 +105,9 @@ def integrate(bridge: ExplicitBridge, contact: ContactHistory, separation: bool 
         v += 0.5 * dt * a
         yv += 0.5 * dt * ya
         out.deck_m[j] = outputs.deflection(u.ravel())
+        out.deck_acceleration_m_s2[j] = outputs.deflection(a.ravel())
         out.vehicle_dofs[j], out.force_n[j] = y, force
+        out.vehicle_accelerations[j] = ya
         if j % 50 == 0 or j == n_steps:
             peak = float(np.abs(u).max())
             if not np.isfinite(peak) or (scale > 0 and peak > 1e4 * scale) or peak > 1e3:

@@ -91,5 +91,8 @@ class ImplicitBridge:
     def outputs(self, u, forces, step):
         return np.einsum("ok,ok->o", self._ow, u[self._odof])
 
+    def output_accelerations(self, udd):
+        return self.outputs(udd, None, 0)
+
     def full_field(self, u):
         return self._system.expand(u)

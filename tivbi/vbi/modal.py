@@ -105,5 +105,8 @@ class ModalBridge:
             w = w - self._residual(self._oloc, self._outputs.weights, step) @ forces
         return w
 
+    def output_accelerations(self, qdd):
+        return self._out @ qdd
+
     def full_field(self, q):
         return np.tensordot(q, self._shapes, axes=1)

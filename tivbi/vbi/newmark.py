@@ -63,17 +63,23 @@ class Coupling:
 @dataclass(frozen=True)
 class Histories:
     """What an integrator records (N steps, W wheels): deck_m (N+1, outputs) upward
-    deck displacement at the output points, vehicle_dofs (N+1, n_v), force_n (N+1, W)
-    tyre forces (compression positive, static load included), in_contact (N+1, W)."""
+    deck displacement at the output points and deck_acceleration_m_s2 its
+    acceleration (of the bridge unknowns: the modal method's static correction is
+    quasi-static and adds none), vehicle_dofs (N+1, n_v) and vehicle_accelerations
+    (m/s^2, rad/s^2), force_n (N+1, W) tyre forces (compression positive, static
+    load included), in_contact (N+1, W)."""
 
     deck_m: np.ndarray
+    deck_acceleration_m_s2: np.ndarray
     vehicle_dofs: np.ndarray
+    vehicle_accelerations: np.ndarray
     force_n: np.ndarray
     in_contact: np.ndarray
 
     @classmethod
-    def zeros(cls, n_steps: int, n_outputs: int, n_vehicle: int, n_wheels: int) -> "Histories":
-        return cls(np.zeros((n_steps + 1, n_outputs)), np.zeros((n_steps + 1, n_vehicle)),
+    def zeros(cls, n_steps: int, n_outputs: int, n_vehicle: int, n_wheels: int) -> Histories:
+        return cls(np.zeros((n_steps + 1, n_outputs)), np.zeros((n_steps + 1, n_outputs)),
+                   np.zeros((n_steps + 1, n_vehicle)), np.zeros((n_steps + 1, n_vehicle)),
                    np.zeros((n_steps + 1, n_wheels)), np.ones((n_steps + 1, n_wheels), dtype=bool))
 
 
@@ -103,6 +109,9 @@ class NewmarkBridge(Protocol):
 
     def outputs(self, u, forces, step: int) -> np.ndarray:
         """Upward deck displacement at the output points (m)."""
+
+    def output_accelerations(self, udd) -> np.ndarray:
+        """Upward deck acceleration at the output points (m/s^2) of bridge accelerations udd."""
 
     def full_field(self, u) -> np.ndarray:
         """Node displacements (n_nodes, 6) of bridge state u (m, rad)."""
@@ -196,7 +205,9 @@ def integrate(bridge: NewmarkBridge, contact: ContactHistory, separation: bool =
         rd = rd + dt * (0.5 * rdd + 0.5 * rdd_new)
         r, rdd = r_new, rdd_new
         out.deck_m[j] = bridge.outputs(u, force, j)
+        out.deck_acceleration_m_s2[j] = bridge.output_accelerations(udd)
         out.vehicle_dofs[j] = y
+        out.vehicle_accelerations[j] = ydd
         out.force_n[j] = np.where(active, force, 0.0)
         out.in_contact[j] = active
         if on_step is not None:

@@ -12,9 +12,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from tqdm import tqdm
-
-from tivbi import __version__, validate
+from tivbi import __version__, progress, validate
 from tivbi.case import METHODS, Case
 from tivbi.errors import InputError
 from tivbi.resources import check_memory
@@ -44,7 +42,10 @@ class Result:
     load included); vehicle_dofs (N+1, n_v); wheel_x_m (N+1, W), wheel_y_m (W,);
     in_contact (N+1, W); lift_offs: (t_s, wheel, x_m, y_m) where a wheel left the deck;
     frequencies_hz of the bridge modes computed; support_x_m: the bridge's support
-    lines (m); snapshots: [(t_s, u (n, 6))].
+    lines (m); snapshots: [(t_s, u (n, 6))]. Accelerations as the integrator
+    computed them: deck_acceleration_m_s2 (N+1, points), downward positive like the
+    deflections (modal: of the modes below the cut-off); vehicle_accelerations
+    (N+1, n_v) of every vehicle DOF (m/s^2, rad/s^2).
     """
 
     case: Case
@@ -59,6 +60,8 @@ class Result:
     wheel_y_m: np.ndarray
     in_contact: np.ndarray
     frequencies_hz: np.ndarray
+    deck_acceleration_m_s2: np.ndarray | None = None
+    vehicle_accelerations: np.ndarray | None = None
     support_x_m: tuple = ()
     info: dict = field(default_factory=dict)
     snapshots: list = field(default_factory=list)
@@ -66,6 +69,10 @@ class Result:
     @property
     def t(self) -> np.ndarray:
         return self.t_s
+
+    @property
+    def dt_s(self) -> float:
+        return float(self.t_s[1] - self.t_s[0])
 
     @property
     def midspan_deflection_m(self) -> np.ndarray:
@@ -251,7 +258,7 @@ def _check_wheel_paths(contact: ContactHistory, deck, traffic: Traffic, case: Ca
         )
 
 
-def simulate(case: Case, bridge: DeckBridge, method: str | None = None, progress: bool = False) -> Result:
+def simulate(case: Case, bridge: DeckBridge, method: str | None = None) -> Result:
     """Run one case on its built bridge with ``method`` ('modal', 'implicit',
     'explicit'; default the case's)."""
     method = validate.choice("method", method or case.analysis.method, METHODS)
@@ -295,23 +302,22 @@ def simulate(case: Case, bridge: DeckBridge, method: str | None = None, progress
     integrate = explicit.integrate if method == "explicit" else newmark.integrate
     snapshots = []
     every = case.output.snapshot_every
-    bar = tqdm(total=n_steps, desc=f"{method} {case.name}", unit="step", leave=False) if progress else None
+    with progress.bar(n_steps, f"{method} time steps ({n_steps} of {dt:.3g} s)") as bar:
 
-    def on_step(j, u):
-        if bar is not None:
+        def on_step(j, u):
             bar.update(1)
-        if every and j % every == 0:
-            snapshots.append((float(t[j]), solver.full_field(u)))
+            if every and j % every == 0:
+                snapshots.append((float(t[j]), solver.full_field(u)))
 
-    hist = integrate(solver, contact, an.separation, on_step)
-    if bar is not None:
-        bar.close()
-    static = _static_history(system, outputs, contact)
+        hist = integrate(solver, contact, an.separation, on_step)
+    with progress.phase(f"static influence surface at {len(outputs.weights)} output point(s)"):
+        static = _static_history(system, outputs, contact)
     return Result(
         case=case, method=method, t_s=t, deflection_m=-hist.deck_m, static_deflection_m=static,
         points_m=points, contact_forces_n=hist.force_n, vehicle_dofs=hist.vehicle_dofs,
         wheel_x_m=contact.wheel_x_m, wheel_y_m=contact.wheel_y_m, in_contact=hist.in_contact,
-        frequencies_hz=freqs, support_x_m=tuple(bridge.support_x_m), snapshots=snapshots,
+        frequencies_hz=freqs, deck_acceleration_m_s2=-hist.deck_acceleration_m_s2,
+        vehicle_accelerations=hist.vehicle_accelerations, support_x_m=tuple(bridge.support_x_m), snapshots=snapshots,
         info=dict(dt_s=dt, n_steps=n_steps, n_modes=len(freqs), cutoff_hz=cutoff, n_dof=6 * model.n_nodes,
                   n_free_dof=system.n, wall_s=time.perf_counter() - clock, solver=system.backend,
                   tivbi_version=__version__),

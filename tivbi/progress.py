@@ -1,0 +1,51 @@
+"""Progress of long phases: a line when a phase starts and one with its elapsed
+time when it ends (stderr), and tqdm bars for step loops.
+
+Off by default (library use, tests, study workers); the command line turns it on
+(:func:`enable`), as does ``TIVBI_PROGRESS=1``.
+"""
+from __future__ import annotations
+
+import os
+import sys
+import time
+from contextlib import contextmanager
+
+from tqdm import tqdm
+
+_state = {"on": os.environ.get("TIVBI_PROGRESS") == "1", "depth": 0}
+
+
+def enable(on: bool = True) -> None:
+    """Show (or hide) progress lines and bars from now on."""
+    _state["on"] = bool(on)
+
+
+def enabled() -> bool:
+    return _state["on"]
+
+
+def _line(text: str) -> None:
+    tqdm.write(f"tivbi: {'  ' * _state['depth']}{text}", file=sys.stderr)
+
+
+@contextmanager
+def phase(what: str):
+    """``with phase("factorising K (23 424 DOF)"):`` -- reports start and elapsed time."""
+    if not _state["on"]:
+        yield
+        return
+    _line(f"{what} ...")
+    start = time.perf_counter()
+    _state["depth"] += 1
+    try:
+        yield
+    finally:
+        _state["depth"] -= 1
+        _line(f"{what}: {time.perf_counter() - start:.1f} s")
+
+
+def bar(total: int, what: str, unit: str = "step"):
+    """A tqdm bar over ``total`` items when progress is on, else a silent stand-in."""
+    return tqdm(total=total, desc=f"tivbi: {what}", unit=unit, leave=False, file=sys.stderr,
+                disable=not _state["on"], mininterval=0.5)
