@@ -21,6 +21,8 @@ def test_committed_mesh_equals_regenerated_paper_mesh(name):
     assert disk.n_dof == fresh.n_dof == dof
     np.testing.assert_array_equal(disk.nodes, fresh.nodes)            # float64 stored exactly
     np.testing.assert_array_equal(disk.quads, fresh.quads)
+    np.testing.assert_array_equal(disk.lines, fresh.lines)  # the two draped tendons
+    assert len(fresh.lines) > 0
     np.testing.assert_array_equal(disk.quad_part_names, fresh.quad_part_names)
     np.testing.assert_array_equal(disk.quad_section_names, fresh.quad_section_names)
     assert dict(disk.sections) == dict(fresh.sections)

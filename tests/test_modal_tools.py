@@ -96,11 +96,11 @@ def test_cli_modes_prints_table_writes_vtu_with_unit_shapes_and_png(tmp_path, ca
     assert "13272 DOF" in text and "1st symmetric vertical bending" in text
     vtu = meshio.read(out / "modes.vtu")
     names = sorted(vtu.point_data)
-    assert len(names) == 3 and names[0].startswith("mode_01_4.87")
+    assert len(names) == 3 and names[0].startswith("mode_01_4.88")
     u = vtu.point_data[names[0]]
     assert u.shape == (2212, 3) and np.linalg.norm(u, axis=1).max() == pytest.approx(1.0, abs=1e-12)
     parts = np.concatenate(vtu.cell_data["part"])
-    assert set(parts.tolist()) == {0, 1, 2, 3}                          # top, bottom, web, diaphragm
+    assert set(parts.tolist()) == {0, 1, 2, 3, 4}                       # top, bottom, web, diaphragm, tendon
     rows = json.loads((out / "modes.json").read_text())["modes"]
     assert [r["label"] for r in rows][:2] == ["1st symmetric vertical bending", "1st antisymmetric vertical bending"]
     assert rows[0]["m_z"] == pytest.approx(0.73, abs=0.02)

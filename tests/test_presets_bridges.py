@@ -72,7 +72,7 @@ def test_flat_web_vertical_stiffeners_every_metre_between_diaphragms():
     b = build_bridge("paper", variant="flat-web")
     m = b.mesh
     lines = m.lines[m.lines_of("stiffener")]
-    assert set(m.section_names[c] for c in m.line_section) == {"web_stiffener"}
+    assert set(m.section_names[c] for c in m.line_section) == {"web_stiffener", "tendon"}  # + the prestress
     x = np.unique(np.round(m.nodes[lines, 0], 9))
     np.testing.assert_allclose(x, [v for v in range(1, 30) if v % 10], atol=1e-12)   # 27 columns
     n_z = 5                                                                            # web divisions at h = 0.5

@@ -318,7 +318,7 @@ def test_box_cantilever_flange_bending_stress_1_to_2_depths_from_clamp_within_3p
     """Every flange element whose centre lies 1 to 2 depths from the clamp: mid-surface
     sxx against M(x) (h/2) / I, M(x) = P (L - x) (top in tension)."""
     m, u, I = box
-    b, h, L, P = BOX["b"], BOX["h"], BOX["L"], BOX["P"]
+    h, L, P = BOX["h"], BOX["L"], BOX["P"]
     s = m.shell_stress(u, "mid")
     cen = m.nodes[m.shells.connectivity].mean(axis=1)
     flange = np.array([tg == "flange" for tg in m.shells.tags])

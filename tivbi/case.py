@@ -7,12 +7,13 @@ field and names it in errors; ``case.replace({"analysis.dt_s": 1e-3})`` and
 from __future__ import annotations
 
 import copy
-from dataclasses import asdict, dataclass, field, fields, replace
+from dataclasses import asdict, dataclass, field, fields
 from pathlib import Path
 
 from tivbi import validate
 from tivbi.errors import InputError
 from tivbi.mesh import VARIANTS
+from tivbi.response import DetailCategory
 from tivbi.roughness import GRADES, TRACK_MODELS
 from tivbi.vehicles import preset_names
 
@@ -167,17 +168,75 @@ class AnalysisCase:
             validate.flag(f"{w}.{name}", getattr(self, name))
 
 
+#: stress (and force) components a monitoring point can record: global tensor
+#: entries, element-frame entries (1, 2 in the shell's plane), von Mises, the
+#: in-plane shear of a web between its horizontal and its down-slope direction,
+#: and the axial force N of a truss or beam (tension positive)
+STRESS_COMPONENTS = ("sxx", "syy", "szz", "sxy", "sxz", "syz", "s11", "s22", "s12", "von_mises", "tau_web", "N")
+SURFACES = ("top", "mid", "bottom")
+
+
+@dataclass(frozen=True)
+class StressCase:
+    """A monitoring point: ``name``; the element of part ``part`` (a shell or line tag,
+    e.g. 'bottom', 'web', 'tendon'; None: any) nearest (x_m, y_m[, z_m]) m; the
+    shell ``surface`` (top, mid, bottom; None for a truss or beam); the
+    ``component`` (STRESS_COMPONENTS; Pa, N for 'N'); optional EN 1993-1-9 fatigue
+    ``detail_category`` (Delta sigma_C in MPa) for the damage per crossing."""
+
+    name: str = "stress"
+    x_m: float = 0.0
+    y_m: float = 0.0
+    z_m: float | None = None
+    part: str | None = None
+    surface: str | None = None
+    component: str = "sxx"
+    detail_category: float | None = None
+
+    def __post_init__(self):
+        w = f"output.stresses[{self.name}]"
+        validate.safe_name(f"{w}.name", self.name)
+        for name in ("x_m", "y_m"):
+            object.__setattr__(self, name, _number(w, name, getattr(self, name)))
+        object.__setattr__(self, "z_m", _number(w, "z_m", self.z_m, allow_none=True))
+        if self.part is not None and not isinstance(self.part, str):
+            raise InputError(f"{w}.part = {self.part!r}: a part tag (e.g. top, bottom, web, tendon) or left out")
+        validate.choice(f"{w}.component", self.component, STRESS_COMPONENTS)
+        if self.component == "N":
+            if self.surface is not None:
+                raise InputError(f"{w}.surface = {self.surface!r}: component N is a truss or beam force, which has "
+                                 "no surface; leave surface out")
+        else:
+            object.__setattr__(self, "surface", validate.choice(f"{w}.surface", self.surface or "mid", SURFACES))
+        if self.detail_category is not None:
+            try:
+                category = DetailCategory(_number(w, "detail_category", self.detail_category))
+            except InputError as exc:
+                raise InputError(f"{w}.detail_category: {exc}") from None
+            object.__setattr__(self, "detail_category", category.delta_sigma_c_mpa)
+
+
 @dataclass(frozen=True)
 class OutputCase:
     """Deck points (x, y) in m whose vertical displacement is recorded (None: the
-    centre line at mid-span of the first span), and full-field snapshots every
-    ``snapshot_every`` steps (0: none)."""
+    centre line at mid-span of the first span), full-field snapshots every
+    ``snapshot_every`` steps (0: none), and stress monitoring points
+    (``[[output.stresses]]`` tables, :class:`StressCase`)."""
 
     points_m: tuple | None = None
     snapshot_every: int = 0
+    stresses: tuple = ()
 
     def __post_init__(self):
         w = "output"
+        if not isinstance(self.stresses, (list, tuple)):
+            raise InputError(f"{w}.stresses = {self.stresses!r}: a list of [[output.stresses]] tables")
+        monitors = tuple(s if isinstance(s, StressCase) else _section(StressCase, s, f"{w}.stresses[{i}]")
+                         for i, s in enumerate(self.stresses))
+        names = [m.name for m in monitors]
+        if len(set(names)) != len(names):
+            raise InputError(f"{w}.stresses: names {names} must differ")
+        object.__setattr__(self, "stresses", monitors)
         if self.points_m is not None:
             pts = tuple(tuple(p) for p in self.points_m)
             if not pts or any(len(p) != 2 for p in pts):
@@ -290,4 +349,4 @@ def _section(cls, data, where):
     unknown = sorted(set(data) - names)
     if unknown:
         raise InputError(f"{where}: unknown field(s) {', '.join(unknown)}; accepted: {', '.join(sorted(names))}")
-    return replace(cls(), **data) if data else cls()
+    return cls(**data)

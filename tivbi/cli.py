@@ -31,6 +31,10 @@ COMMANDS: dict = {
         "redraw the paper-style figures of a finished study folder",
         "tivbi.commands", "add_plot_arguments", "plot",
     ),
+    "show": (
+        "render a run folder's bridge coloured by a stress field at its peak (PNG) and the crossing (GIF)",
+        "tivbi.io.show", "add_arguments", "run",
+    ),
     "presets": (
         "list the case, bridge, vehicle and study presets",
         "tivbi.commands", "add_presets_arguments", "presets",
@@ -77,6 +81,7 @@ def main(argv: list[str] | None = None) -> int:
     if args.command is None:
         parser.print_help()
         return 0
+    shown = progress.enabled()
     progress.enable()
     try:
         _, module, _, run = COMMANDS[args.command]
@@ -92,6 +97,8 @@ def main(argv: list[str] | None = None) -> int:
         print(f"tivbi {args.command}: this is a bug in tivbi {__version__}, not a problem with your input; "
               "please report it with the traceback above", file=sys.stderr)
         return 1
+    finally:
+        progress.enable(shown)
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -96,8 +96,30 @@ def run(args) -> int:
           f"JTG/T J21 (Eq. 9): {summary['impact_factors']['jtg-j21']:.4f}")
     print(f"max dynamic mid-span deflection: {1e3 * summary['max_dynamic_deflection_m']:.4f} mm")
     print(f"max static mid-span deflection:  {1e3 * summary['max_static_deflection_m']:.4f} mm")
+    print(f"max deck acceleration at mid-span: {summary['max_deck_acceleration_m_s2']:.4f} m/s^2")
+    for c in summary["comfort"]:
+        print(f"vehicle {c['vehicle']} ({c['name']}) body heave: ISO 2631-1 Wk RMS {c['heave_wk_rms_m_s2']:.4f} m/s^2, "
+              f"VDV {c['heave_wk_vdv_m_s1_75']:.4f} m/s^1.75")
+    if summary["stresses"]:
+        print(_stress_table(summary["stresses"]))
     print("wrote " + ", ".join(str(f) for f in files))
     return 0
+
+
+def _stress_table(stresses: dict) -> str:
+    """The stress points of a run summary as aligned text (MPa; kN for forces)."""
+    lines = [f"{'stress point':28s} {'component':>10s} {'max':>10s} {'min':>10s} {'static':>10s} {'impact':>8s}"
+             f" {'damage/crossing':>16s}"]
+    for name, s in stresses.items():
+        force = s["component"] == "N"
+        unit, scale = ("kN", 1e-3) if force else ("MPa", 1e-6)
+        key = "n" if force else "pa"
+        static = max(s[f"static_max_{key}"], s[f"static_min_{key}"], key=abs)
+        damage = f"{s['fatigue']['damage_per_crossing']:.3e}" if "fatigue" in s else "-"
+        mu = f"{s['impact_factor']:.4f}" if "impact_factor" in s else "-"
+        lines.append(f"{name:28s} {s['component']:>10s} {scale * s[f'max_{key}']:10.4f} {scale * s[f'min_{key}']:10.4f}"
+                     f" {scale * static:10.4f} {mu:>8s} {damage:>16s}  {unit}")
+    return "\n".join(lines)
 
 
 def add_study_arguments(p) -> None:

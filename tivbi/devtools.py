@@ -11,12 +11,11 @@ from pathlib import Path
 #: own layer and those before it, never from a later one
 LAYERS: tuple[tuple[str, ...], ...] = (
     ("errors", "validate", "resources", "progress", "backend", "sections"),
-    ("fem", "mesh", "roughness", "vehicles"),
+    ("fem", "mesh", "roughness", "vehicles", "response"),
     ("case",),
     ("presets",),
     ("modal",),
     ("vbi",),
-    ("response",),
     ("io",),
     ("pipeline",),
     ("study",),

@@ -6,9 +6,17 @@
 from __future__ import annotations
 
 import functools
+import hashlib
 import json
+import os
 from dataclasses import asdict
 from pathlib import Path
+
+import numpy as np
+
+from tivbi import __version__
+from tivbi.fem import solvers
+from tivbi.response import comfort_report, fatigue_report, impact_factor_from_signals
 
 from tivbi.case import BridgeCase, Case
 from tivbi.presets import case_bridge
@@ -18,32 +26,93 @@ from tivbi.vbi import DeckBridge, simulate
 IMPACT_METHODS = (("highpass", 2.0), ("definition", None), ("jtg-j21", None))
 
 
-def impact_factors(result, cutoff_hz=2.0) -> dict:
-    """Impact factors of a result by the paper's three methods (Eqs. 10, 8, 9)."""
-    from tivbi.response import impact_factor
-
+def impact_factors(t_s, dynamic, static, cutoff_hz=2.0) -> dict:
+    """Impact factors of a response history by the paper's three methods (Eqs. 10,
+    8, 9); a response whose static extreme is negative (compression, a shear of
+    either sign) is taken with that sign turned positive."""
+    sign = 1.0 if static.max() >= -static.min() else -1.0
     out = {}
     for method, default_cutoff in IMPACT_METHODS:
         cutoff = cutoff_hz if method == "highpass" else default_cutoff
         kwargs = {"cutoff_hz": cutoff} if cutoff is not None else {}
-        out[method] = float(impact_factor(result, method=method, **kwargs).value)
+        out[method] = float(impact_factor_from_signals(t_s, sign * dynamic, sign * static, method=method,
+                                                       **kwargs).value)
+    return out
+
+
+def stress_summary(result, cutoff_hz=2.0) -> dict:
+    """Per monitoring point: where it is, its extremes dynamic and static, its impact
+    factors (Eqs. 8-10 on the stress history) and, with a detail category, the
+    EN 1993-1-9 fatigue damage of the crossing (rainflow, Miner)."""
+    out = {}
+    for j, mon in enumerate(result.monitors):
+        spec, s, st = mon.case, result.stresses[:, j], result.static_stresses[:, j]
+        unit = "n" if spec.component == "N" else "pa"
+        entry = {
+            "component": spec.component, "surface": spec.surface, "part": spec.part, "element_kind": mon.kind,
+            "element": mon.element, "centre_m": list(mon.centre_m),
+            f"max_{unit}": float(s.max()), f"min_{unit}": float(s.min()),
+            f"static_max_{unit}": float(st.max()), f"static_min_{unit}": float(st.min()),
+        }
+        if np.abs(st).max() > 0.0:
+            factors = impact_factors(result.t_s, s, st, cutoff_hz)
+            entry.update(impact_factor=factors["highpass"], impact_factors=factors)
+        if spec.detail_category is not None:
+            report = fatigue_report(s, spec.detail_category)
+            entry["fatigue"] = {"detail_category_mpa": spec.detail_category,
+                                "damage_per_crossing": report.damage_per_crossing,
+                                "crossings_to_failure": report.crossings_to_failure,
+                                "max_range_pa": report.max_range_pa, "cycles": float(report.cycles.total)}
+        out[spec.name] = entry
+    return out
+
+
+def comfort_summary(result) -> list[dict]:
+    """ISO 2631-1 Wk-weighted RMS and VDV of each vehicle's body heave acceleration."""
+    out, start = [], 0
+    for i, vc in enumerate(result.case.vehicles):
+        heave = result.vehicle_accelerations[:, start]
+        report = comfort_report(heave, result.dt_s, "Wk")
+        out.append({"vehicle": i, "name": vc.vehicle, "heave_peak_m_s2": float(np.abs(heave).max()),
+                    "heave_wk_rms_m_s2": report.rms_m_s2, "heave_wk_vdv_m_s1_75": report.vdv_m_s1_75})
+        start += result.info["vehicle_dofs"][i]
     return out
 
 
 def summarise(result, cutoff_hz=2.0) -> dict:
     """The key numbers of a run (SI units)."""
-    factors = impact_factors(result, cutoff_hz)
+    factors = impact_factors(result.t_s, result.midspan_deflection_m, result.static_midspan_deflection_m, cutoff_hz)
     return {
         "impact_factor": factors["highpass"],
         "impact_factor_method": f"highpass {cutoff_hz:g} Hz (paper Eq. 10)",
         "impact_factors": factors,
         "max_dynamic_deflection_m": float(result.midspan_deflection_m.max()),
         "max_static_deflection_m": float(result.static_midspan_deflection_m.max()),
+        "max_deck_acceleration_m_s2": float(np.abs(result.deck_acceleration_m_s2[:, 0]).max()),
+        "stresses": stress_summary(result, cutoff_hz),
+        "comfort": comfort_summary(result),
         "frequencies_hz": [float(f) for f in result.frequencies_hz[:10]],
         "method": result.method,
         "lift_offs": len(result.lift_offs),
-        **{k: result.info[k] for k in ("dt_s", "n_steps", "n_modes", "cutoff_hz", "n_dof", "wall_s")},
+        **{k: result.info[k] for k in ("dt_s", "n_steps", "n_modes", "cutoff_hz", "n_dof", "wall_s", "solver")},
     }
+
+
+def tabulated(summary: dict) -> dict[str, float]:
+    """The numbers of a run summary a study tabulates (mean, max, min, std over
+    seeds): the impact factor and deflection, the deck acceleration, and per
+    stress point its peak, impact factor and fatigue damage."""
+    out = {"impact_factor": summary["impact_factor"],
+           "max_dynamic_deflection_m": summary["max_dynamic_deflection_m"],
+           "max_deck_acceleration_m_s2": summary["max_deck_acceleration_m_s2"]}
+    for name, s in summary.get("stresses", {}).items():
+        unit = "n" if s["component"] == "N" else "pa"
+        out[f"{name}_max_abs_{unit}"] = max(s[f"max_{unit}"], -s[f"min_{unit}"])
+        if "impact_factor" in s:
+            out[f"{name}_impact_factor"] = s["impact_factor"]
+        if "fatigue" in s:
+            out[f"{name}_damage_per_crossing"] = s["fatigue"]["damage_per_crossing"]
+    return out
 
 
 @functools.lru_cache(maxsize=2)
@@ -69,8 +138,20 @@ def simulate_case(case: Case, method: str | None = None):
     return simulate(case, bridge_of(case.bridge), method)
 
 
-def run_case(case: Case, method: str | None = None, cutoff_hz=2.0):
-    """Simulate ``case`` and summarise it: (result, summary)."""
+def bridge_store_key(spec: BridgeCase) -> str:
+    """Folder name for the stored modes and flexibilities of a bridge: its inputs, the
+    code version, the solver backend and the Taichi arch."""
+    text = json.dumps({"bridge": asdict(spec), "version": __version__, "solver": solvers.default_backend(),
+                       "arch": os.environ.get("TIVBI_ARCH", "cpu")}, sort_keys=True)
+    return hashlib.sha1(text.encode()).hexdigest()[:16]
+
+
+def run_case(case: Case, method: str | None = None, cutoff_hz=2.0, store=None):
+    """Simulate ``case`` and summarise it: (result, summary). ``store``: a folder
+    whose subfolder per bridge keeps its modes, flexibilities and influence
+    surfaces for other runs and processes (studies)."""
+    if store is not None:
+        bridge_of(case.bridge).model.system().attach_store(Path(store) / bridge_store_key(case.bridge))
     result = simulate_case(case, method)
     return result, summarise(result, cutoff_hz)
 

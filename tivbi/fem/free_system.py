@@ -134,6 +134,15 @@ class FreeSystem:
         """K_ff^-1 rhs, rhs (n_free,) or (n_free, k)."""
         return self.factor().solve(rhs)
 
+    def static_solutions(self, rhs: np.ndarray) -> np.ndarray:
+        """K_ff^-1 rhs for a few right-hand sides rhs (n_free, k) (influence surfaces),
+        kept per rhs and, with a store, on disk."""
+        rhs = np.ascontiguousarray(rhs, dtype=float)
+        key = ("static", hashlib.sha1(rhs.tobytes() + str(rhs.shape).encode()).hexdigest()[:16])
+        if key not in self._factors:
+            self._factors[key] = self._stored(f"static-{key[1]}", lambda: {"u": self.solve(rhs)})["u"]
+        return self._factors[key]
+
     def solve_static(self, loads) -> np.ndarray:
         """Displacements (n_nodes, 6) under node loads (n_nodes, 6) (N, N m); residual checked."""
         f = np.asarray(loads, dtype=float).reshape(-1)[self.free]

@@ -16,7 +16,8 @@ rotary inertia); torsional modes are not represented accurately by it.
 
 import taichi as ti
 
-from tivbi.fem.layouts import BEAM, LINE_PROPS as P
+from tivbi.fem.layouts import BEAM
+from tivbi.fem.layouts import LINE_PROPS as P
 from tivbi.fem.shell_kernels import to_global
 
 ND = 12

@@ -11,7 +11,7 @@ import numpy as np
 import scipy.sparse as sp
 
 from tivbi import backend, progress
-from tivbi.fem import layouts, line_kernels, shell_kernels, solvers
+from tivbi.fem import layouts, line_kernels, shell_kernels, solvers, stress
 from tivbi.fem.assembly import BlockPattern
 from tivbi.fem.operator import ElementOperator, dense_products
 from tivbi.sections import BeamSection, ShellSection, TrussSection
@@ -403,16 +403,12 @@ class Model:
         N (.., ne, 3) N/m, M (.., ne, 3) N m/m, Q (.., ne, 2) N/m, frames (ne, 3, 3)
         rows = local x, y, z); at the element centres, or ``at="gauss"`` at the
         2x2 Gauss points (an extra axis of 4 after the element axis)."""
-        from tivbi.fem import stress
-
         return stress.shell_resultants(self, u, at)
 
     def shell_stress(self, u, surface: str = "top", at: str = "centre", axes: str = "global") -> np.ndarray:
         """Cauchy stress tensors (.., ne, 3, 3), Pa, at the shell centres on the
         ``surface`` "top" (+t/2 along the element normal), "mid" or "bottom";
         global axes (or ``axes="local"``: each element's frame); tension positive."""
-        from tivbi.fem import stress
-
         return stress.shell_stress(self, u, surface, at, axes)
 
     def stress_rows(self, elements, surface: str = "top", component: str = "sxx"):
@@ -420,29 +416,21 @@ class Model:
         (m, 24) each with value = sum(weights * u_flat[dofs]); component: sxx syy
         szz sxy sxz syz (global), s11 s22 s12 s13 s23 (element frame) or a
         resultant Nxx Nyy Nxy Mxx Myy Mxy Qxz Qyz."""
-        from tivbi.fem import stress
-
         return stress.stress_rows(self, elements, surface, component)
 
     def beam_forces(self, u) -> np.ndarray:
         """Section forces of the beams (.., n_beams, 2, 6) at ends 1, 2 in element
         axes: N, Vy, Vz (N), T, My, Mz (N m), acting on the part before the section
         (towards end 1) from the part beyond it; N > 0 tension."""
-        from tivbi.fem import stress
-
         return stress.beam_forces(self, u)
 
     def truss_forces(self, u) -> np.ndarray:
         """Axial forces of the trusses (.., n_trusses), N, tension positive."""
-        from tivbi.fem import stress
-
         return stress.truss_forces(self, u)
 
     def nodal_average(self, values, tags=None, axis=None) -> np.ndarray:
         """Area-weighted node averages of per-shell values (for display); NaN at
         nodes without shells (of ``tags``)."""
-        from tivbi.fem import stress
-
         return stress.nodal_average(self, values, tags, axis)
 
 

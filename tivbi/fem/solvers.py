@@ -25,6 +25,7 @@ from typing import Protocol
 
 import numpy as np
 import scipy.sparse as sp
+import scipy.linalg as sla
 import scipy.sparse.linalg as spla
 
 from tivbi.errors import InputError, ResourceError, SingularModelError
@@ -299,9 +300,15 @@ def solve_checked(factor: Factor, a: sp.spmatrix, f: np.ndarray) -> np.ndarray:
     return u
 
 
+#: below this many free DOFs lowest_modes uses ARPACK (single-vector Lanczos)
+BLOCK_LANCZOS_MIN_DOF = 5000
+
+
 def lowest_modes(k_free: sp.spmatrix, m_free: sp.spmatrix, count: int, factor: Factor):
     """Lowest ``count`` eigenpairs of K x = w^2 M x by shift-invert Lanczos (shift 0,
-    ``factor`` = K's factorisation).
+    ``factor`` = K's factorisation): block Lanczos (:func:`block_lanczos`) from
+    BLOCK_LANCZOS_MIN_DOF free DOFs on, where the multi-RHS solves of a supernodal
+    factor cost a fraction of as many single solves; ARPACK below.
 
     Returns (frequencies in Hz, mass-normalised vectors (count, nfree)); signs fixed
     so the largest entry of each vector is positive (deterministic).
@@ -309,13 +316,118 @@ def lowest_modes(k_free: sp.spmatrix, m_free: sp.spmatrix, count: int, factor: F
     nfree = k_free.shape[0]
     if not 1 <= count < nfree:
         raise InputError(f"modes: k = {count!r} must be between 1 and {nfree - 1} (free DOFs - 1)")
-    op = spla.LinearOperator((nfree, nfree), matvec=factor.solve, dtype=float)
-    v0 = np.cos(np.arange(nfree) * 0.7) + 1.5
-    lam, vec = spla.eigsh(k_free, k=count, M=m_free, sigma=0.0, which="LM", OPinv=op, v0=v0)
+    lam = vec = None
+    if nfree >= BLOCK_LANCZOS_MIN_DOF:
+        lam, vec = block_lanczos(m_free, count, factor)
+    if lam is None:  # small, or a breakdown of the block recurrence
+        lam, vec = arpack_modes(k_free, m_free, count, factor)
+    return _normalised(lam, vec, m_free)
+
+
+def _normalised(lam: np.ndarray, vec: np.ndarray, m_free: sp.spmatrix):
+    """Sorted (Hz, vectors (count, n)), mass-normalised, largest entry positive."""
     order = np.argsort(lam)
     lam, vec = lam[order], vec[:, order]
-    vec /= np.sqrt(np.einsum("ij,ij->j", vec, m_free @ vec))
+    vec = vec / np.sqrt(np.einsum("ij,ij->j", vec, m_free @ vec))
     big = np.argmax(np.abs(vec), axis=0)
-    vec *= np.sign(vec[big, np.arange(count)])
+    vec *= np.sign(vec[big, np.arange(vec.shape[1])])
     freqs = np.sqrt(np.clip(lam, 0.0, None)) / (2.0 * np.pi)
-    return freqs, vec.T
+    return freqs, np.ascontiguousarray(vec.T)
+
+
+def arpack_modes(k_free: sp.spmatrix, m_free: sp.spmatrix, count: int, factor: Factor, tol: float = 0.0):
+    """(eigenvalues w^2, vectors (n, count)) by ARPACK shift-invert (shift 0), fixed v0."""
+    nfree = k_free.shape[0]
+    op = spla.LinearOperator((nfree, nfree), matvec=factor.solve, dtype=float)
+    v0 = np.cos(np.arange(nfree) * 0.7) + 1.5
+    return spla.eigsh(k_free, k=count, M=m_free, sigma=0.0, which="LM", OPinv=op, v0=v0, tol=tol)
+
+
+def block_lanczos(m_free: sp.spmatrix, count: int, factor: Factor, block: int | None = None,
+                  basis: int | None = None, tol: float = 1e-9, max_solves: int = 200, stats: dict | None = None):
+    """Lowest ``count`` eigenpairs of K x = lam M x by block Lanczos on T = K^-1 M
+    (self-adjoint in the M inner product), with full M-reorthogonalisation (twice)
+    and thick restarts; ``factor`` = K's factorisation.
+
+    Each step solves one block of ``block`` right-hand sides (default count // 2 + 4,
+    at least 8); the basis holds at most ``basis`` vectors (default 3 count + 2 block),
+    memory n x basis x 8 bytes. Converged when every wanted Ritz pair has
+    ||T x - theta x||_M <= tol theta (eigenvalue error about tol^2). The start block
+    is fixed (seeded), so the result is deterministic.
+
+    Returns (lam (count,), vectors (n, count)), or (None, None) after a breakdown
+    (the block lost rank) or ``max_solves`` blocks without convergence.
+    """
+    n = m_free.shape[0]
+    p = int(block or max(8, count // 2 + 4))
+    mmax = max(int(basis or 3 * count + 2 * p), count + 2 * p)
+    if mmax + p > n:
+        return None, None
+    q = np.empty((n, mmax + p), order="F")  # basis; its column blocks are contiguous
+    h = np.zeros((mmax + p, mmax + p))
+    w = np.random.default_rng(20240605).standard_normal((n, p))
+    w, mq, _ = _m_orthonormal(w, m_free @ w)
+    if w is None:
+        return None, None
+    q[:, :p] = w
+    nk, nb = 0, p  # columns whose T image is in h; columns of the basis
+    solves = 0
+    while solves < max_solves:
+        w = np.ascontiguousarray(factor.solve(mq))  # T q_block = K^-1 (M q_block)
+        solves += 1
+        # classical Gram-Schmidt twice against the basis, in the M inner product
+        mw = m_free @ w
+        scale = float(np.sqrt(np.abs(np.diag(w.T @ mw)).max()))
+        basis_q = q[:, :nb]
+        c = basis_q.T @ mw
+        w -= basis_q @ c
+        mw = m_free @ w
+        c2 = basis_q.T @ mw
+        w -= basis_q @ c2
+        h[:nb, nk:nb] += c + c2
+        w, mq, r = _m_orthonormal(w, m_free @ w, scale)
+        if w is None:
+            return None, None
+        q[:, nb : nb + p] = w
+        h[nb : nb + p, nk:nb] = r
+        nk, nb = nb, nb + p
+        hs = 0.5 * (h[:nk, :nk] + h[:nk, :nk].T)
+        theta, y = np.linalg.eigh(hs)
+        theta, y = theta[::-1], y[:, ::-1]  # largest theta = lowest lam first
+        if nk >= count:
+            resid = np.linalg.norm(h[nk:nb, :nk] @ y[:, :count], axis=0) / np.abs(theta[:count])
+            if stats is not None:
+                stats.update(solves=solves, rhs=solves * p, basis=nb, block=p, max_resid=float(resid.max()))
+            if np.all(theta[:count] > 0) and np.all(resid <= tol):
+                return 1.0 / theta[:count], q[:, :nk] @ y[:, :count]
+        if nb + p > mmax:  # thick restart: keep the best Ritz vectors and the last block
+            keep = min(nk - p, count + p)
+            q[:, :keep] = q[:, :nk] @ y[:, :keep]
+            q[:, keep : keep + p] = q[:, nk:nb]
+            coupling = h[nk:nb, :nk] @ y[:, :keep]
+            h[:] = 0.0
+            h[:keep, :keep] = np.diag(theta[:keep])
+            h[keep : keep + p, :keep] = coupling
+            nk, nb = keep, keep + p
+    return None, None
+
+
+def _m_orthonormal(w: np.ndarray, mw: np.ndarray, scale: float | None = None):
+    """M-orthonormalise the block ``w`` (``mw`` = M w) by Cholesky QR, twice (the
+    second pass on the transformed M w, no new product): (Q, M Q, R) with Q^T M Q = I
+    and w = Q R. (None, None, None) where w has (numerically) lost rank (a pivot
+    of R below 1e-13 ``scale``)."""
+    r_total = np.eye(w.shape[1])
+    for it in range(2):
+        g = w.T @ mw
+        g = 0.5 * (g + g.T)
+        try:
+            r = np.linalg.cholesky(g).T
+        except np.linalg.LinAlgError:
+            return None, None, None
+        if it == 0 and scale is not None and np.abs(np.diag(r)).min() <= 1e-13 * scale:
+            return None, None, None
+        r_inv = sla.solve_triangular(r, np.eye(len(r)))
+        w, mw = w @ r_inv, mw @ r_inv
+        r_total = r @ r_total
+    return w, mw, r_total

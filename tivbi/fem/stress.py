@@ -70,12 +70,13 @@ class ShellResultants:
     thickness: np.ndarray
 
 
-class StressRows(NamedTuple):
-    """Linear stress rows: value_i = sum_j weights[i, j] * u_flat[dofs[i, j]]
-    (u_flat[6 * node + dof]); one row per requested element."""
+class LinearRows(NamedTuple):
+    """Linear functionals of the displacements (stresses, forces, deflections at a
+    point): value_i = sum_j weights[i, j] * u_flat[dofs[i, j]] (u_flat[6 * node +
+    dof]); rows may be padded with zero weights."""
 
-    dofs: np.ndarray     # (m, 24) int64 flat DOF ids
-    weights: np.ndarray  # (m, 24)
+    dofs: np.ndarray     # (m, k) int64 flat DOF ids
+    weights: np.ndarray  # (m, k)
 
     def evaluate(self, u) -> np.ndarray:
         """Values for u (n, 6) / (6n,) -> (m,), or (k, n, 6) / (k, 6n) -> (k, m)."""
@@ -239,7 +240,7 @@ def shell_stress(model, u, surface: str = "top", at: str = "centre", axes: str =
     return np.einsum("eijr,...epr->...epij", c, res, optimize=True)
 
 
-def stress_rows(model, elements, surface: str = "top", component: str = "sxx") -> StressRows:
+def stress_rows(model, elements, surface: str = "top", component: str = "sxx") -> LinearRows:
     """Rows r (with their DOF ids) such that the centre value of ``component`` of
     the shell elements ``elements`` is r . u_flat."""
     _need(len(model.shells), "shells", "stress_rows", "add_shells")
@@ -267,10 +268,33 @@ def stress_rows(model, elements, surface: str = "top", component: str = "sxx") -
         weights = np.einsum("er,erj->ej", c[:, i, j], op)
     conn = model.shells.connectivity[ids]
     dofs = (6 * conn[:, :, None] + np.arange(6)[None, None, :]).reshape(len(ids), 24)
-    return StressRows(dofs.astype(np.int64), np.ascontiguousarray(weights))
+    return LinearRows(dofs.astype(np.int64), np.ascontiguousarray(weights))
 
 
 # ----------------------------------------------------------------------- lines
+
+
+def line_axial_rows(model, elements, kind: str = "truss") -> LinearRows:
+    """Rows of the axial force N = E A / L e . (u2 - u1) (N, tension positive) of
+    trusses (``kind`` 'truss') or beams ('beam') ``elements`` (m,): (m, 24) padded."""
+    es = model.trusses if kind == "truss" else model.beams
+    _need(len(es), f"{kind}es" if kind == "truss" else "beams", "line_axial_rows",
+          "add_trusses" if kind == "truss" else "add_beams")
+    ids = np.atleast_1d(np.asarray(elements, dtype=np.int64))
+    bad = ids[(ids < 0) | (ids >= len(es))]
+    if len(bad):
+        raise InputError(f"elements: {kind} element id {int(bad[0])} outside 0..{len(es) - 1}")
+    conn = es.connectivity[ids]
+    d = model.nodes[conn[:, 1]] - model.nodes[conn[:, 0]]
+    length = np.linalg.norm(d, axis=1)
+    ea = np.array([es.section_of(i).E * es.section_of(i).A for i in ids])
+    k = (ea / length)[:, None] * (d / length[:, None])  # (m, 3)
+    dofs = np.zeros((len(ids), 24), dtype=np.int64)
+    weights = np.zeros((len(ids), 24))
+    dofs[:, :3] = 6 * conn[:, :1] + np.arange(3)
+    dofs[:, 3:6] = 6 * conn[:, 1:2] + np.arange(3)
+    weights[:, :3], weights[:, 3:6] = -k, k
+    return LinearRows(dofs, weights)
 
 
 def line_forces(model, u) -> tuple[np.ndarray, bool]:

@@ -79,6 +79,10 @@ def result_arrays(result) -> dict:
         "wheel_y_m": result.wheel_y_m,
         "in_contact": result.in_contact,
         "frequencies_hz": result.frequencies_hz,
+        "deck_acceleration_m_s2": result.deck_acceleration_m_s2,
+        "vehicle_accelerations": result.vehicle_accelerations,
+        "stresses": result.stresses,
+        "static_stresses": result.static_stresses,
     }
 
 

@@ -6,7 +6,12 @@
   shells as VTK_QUAD cells, beams and trusses as VTK_LINE cells; points at the
   node positions displaced by ``scale`` x the translations; point data
   ``displacement_m`` (ux, uy, uz), ``rotation_rad`` (rx, ry, rz) and ``uz_m``
-  (true, unscaled values); cell data ``part`` (integer codes, legend below).
+  (true, unscaled values); cell data ``part`` (integer codes, legend below) and
+  the stresses at the element centres (Pa; :mod:`tivbi.fem.stress`):
+  ``von_mises_top_pa``, ``von_mises_bottom_pa``, ``sxx_top_pa``,
+  ``sxx_bottom_pa`` (global x), ``syy_top_pa``, ``syy_bottom_pa`` on shells and
+  ``axial_force_n`` (tension positive) on beams and trusses; zero on the other
+  kind of cell.
 * ``NAME_wheels_0000.vtu``, ... the wheels as VTK_VERTEX points at
   (x, y, z_deck + scale x uz_deck), with point data ``contact_force_n`` (tyre
   force on the road, N, compression positive, static load included),
@@ -44,6 +49,7 @@ from pathlib import Path
 
 import numpy as np
 
+from tivbi.fem.stress import von_mises
 from tivbi.io.results import atomic_path
 from tivbi.mesh import PARTS
 
@@ -93,6 +99,12 @@ def write_series(result, model, folder, name: str = "bridge", scale: float | Non
             **legend, "times_s": times, "files": files,
             "point_data": {"bridge": {"displacement_m": "ux, uy, uz (m)", "rotation_rad": "rx, ry, rz (rad)",
                                       "uz_m": "vertical displacement, upward positive (m)"},
+                           "bridge_cells": {"von_mises_top_pa": "von Mises stress, shell top surface (Pa)",
+                                            "von_mises_bottom_pa": "von Mises stress, shell bottom surface (Pa)",
+                                            "sxx_top_pa": "global sxx, top (Pa)", "sxx_bottom_pa": "global sxx, "
+                                            "bottom (Pa)", "syy_top_pa": "global syy, top (Pa)",
+                                            "syy_bottom_pa": "global syy, bottom (Pa)",
+                                            "axial_force_n": "beam/truss axial force, tension positive (N)"},
                            "wheels": {"contact_force_n": "tyre force on the road, compression positive (N)",
                                       "wheel": "wheel index", "in_contact": "1 in contact, 0 lifted off"}}}
     pvd = folder / f"{name}.pvd"
@@ -163,11 +175,37 @@ def _cells(model):
     return [(kind, conn) for kind, conn, _ in blocks], [c for _, _, c in blocks], table
 
 
+def cell_stresses(model, u) -> dict[str, np.ndarray]:
+    """Per cell of :func:`_cells`' order (shells, then beams and trusses) the
+    stress fields of a displacement u (n, 6): see the module doc."""
+    n_lines = len(model.beams) + len(model.trusses)
+    out = {}
+    shells = {}
+    if len(model.shells):
+        for surface in ("top", "bottom"):
+            s = model.shell_stress(u, surface)
+            shells[f"von_mises_{surface}_pa"] = von_mises(s)
+            shells[f"sxx_{surface}_pa"] = s[:, 0, 0]
+            shells[f"syy_{surface}_pa"] = s[:, 1, 1]
+    for name in ("von_mises_top_pa", "von_mises_bottom_pa", "sxx_top_pa", "sxx_bottom_pa", "syy_top_pa",
+                 "syy_bottom_pa"):
+        out[name] = np.concatenate([shells.get(name, np.zeros(0)), np.zeros(n_lines)])
+    axial = np.zeros(n_lines)
+    if len(model.beams):
+        axial[: len(model.beams)] = model.beam_forces(u)[:, 1, 0]
+    if len(model.trusses):
+        axial[len(model.beams):] = model.truss_forces(u)
+    out["axial_force_n"] = np.concatenate([np.zeros(len(model.shells)), axial])
+    return out
+
+
 def _write_bridge(path: Path, model, u, scale, cells, codes) -> None:
     import meshio
 
     point_data = {"displacement_m": u[:, :3], "rotation_rad": u[:, 3:], "uz_m": u[:, 2]}
-    mesh = meshio.Mesh(model.nodes + scale * u[:, :3], cells, point_data=point_data, cell_data={"part": codes})
+    split = np.cumsum([len(c) for _, c in cells])[:-1]
+    cell_data = {"part": codes, **{k: np.split(v, split) for k, v in cell_stresses(model, u).items()}}
+    mesh = meshio.Mesh(model.nodes + scale * u[:, :3], cells, point_data=point_data, cell_data=cell_data)
     with atomic_path(path) as tmp:
         mesh.write(tmp, file_format="vtu", binary=True, compression="zlib")
 

@@ -17,10 +17,11 @@ from __future__ import annotations
 
 from tivbi.errors import InputError
 
+import dataclasses
 from dataclasses import dataclass
 
 from tivbi.fem import Model
-from tivbi.mesh import VARIANTS, BoxGirder, Mesh, mesh_box_girder
+from tivbi.mesh import VARIANTS, BoxGirder, Mesh, draped_tendons, mesh_box_girder
 from tivbi.presets.from_mesh import BYTES_PER_DOF, model_from_mesh
 from tivbi import progress
 from tivbi.resources import check_memory
@@ -67,8 +68,17 @@ class Bridge:
 
 
 def paper_girder(variant: str = "corrugated", **overrides) -> BoxGirder:
-    """The paper's girder parameters: calibrated defaults, a variant, overrides."""
-    return BoxGirder.variant(variant, **{**PAPER_DIMENSIONS, **overrides})
+    """The paper's girder parameters: calibrated defaults, a variant, overrides. The
+    girder is prestressed (paper Table 2: LINK8 tendon steel, E = 195 GPa): unless
+    ``tendons`` is given, it carries the two draped external tendons of
+    :func:`tivbi.mesh.draped_tendons` (19 strands of 15.2 mm each, anchored at the
+    support diaphragms at mid-height, deviated at the inner diaphragms 0.25 m above
+    the bottom slab), as trusses without prestress force (linear analysis: the
+    prestress does not change the stiffness)."""
+    girder = BoxGirder.variant(variant, **{**PAPER_DIMENSIONS, **overrides})
+    if "tendons" in overrides:
+        return girder
+    return dataclasses.replace(girder, tendons=draped_tendons(girder))
 
 
 def _check_name(name: str) -> None:

@@ -165,10 +165,11 @@ class Cycles:
                                  f"(ranges_pa has {n})")
         bad = np.flatnonzero(arrays["ranges_pa"] < 0.0)
         if bad.size:
-            raise InputError(f"ranges_pa[{bad[0]}] = {arrays['ranges_pa'][bad[0]]!r}: stress ranges must be >= 0 Pa")
+            raise InputError(f"ranges_pa[{bad[0]}] = {float(arrays['ranges_pa'][bad[0]])!r}: stress ranges must be "
+                             ">= 0 Pa")
         bad = np.flatnonzero(arrays["counts"] <= 0.0)
         if bad.size:
-            raise InputError(f"counts[{bad[0]}] = {arrays['counts'][bad[0]]!r}: cycle counts must be > 0 "
+            raise InputError(f"counts[{bad[0]}] = {float(arrays['counts'][bad[0]])!r}: cycle counts must be > 0 "
                              "(0.5 for a half cycle, 1.0 for a full one)")
         for name, a in arrays.items():
             a.flags.writeable = False
@@ -243,7 +244,8 @@ def endurance_cycles(range_pa, category, *, gamma_ff: float = DEFAULT_GAMMA_FF,
         raise InputError(f"range_pa = {range_pa!r}: must be a stress range in Pa or an array of them") from None
     bad = np.flatnonzero(~(np.isfinite(ranges) & (ranges >= 0.0)))
     if bad.size:
-        raise InputError(f"range_pa[{bad[0]}] = {ranges.flat[bad[0]]!r}: stress ranges must be finite and >= 0 Pa")
+        raise InputError(f"range_pa[{bad[0]}] = {float(ranges.flat[bad[0]])!r}: stress ranges must be finite and "
+                         ">= 0 Pa")
     n = _endurance(ranges, category, gff, gmf)
     return float(n[0]) if scalar else n.reshape(np.shape(range_pa))
 

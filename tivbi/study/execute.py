@@ -28,10 +28,12 @@ from pathlib import Path
 import numpy as np
 
 from tivbi import validate
+from tivbi.pipeline import forget_bridges, run_case, tabulated
 from tivbi.study.spec import Study, Task
 
 EXECUTORS = ("serial", "processes", "dask")
-STAT_FIELDS = ("impact_factor", "max_dynamic_deflection_m")
+#: subfolder of a study folder that keeps each bridge's modes, flexibilities and influence surfaces
+BRIDGE_STORE = "bridges"
 #: what marks a folder as a study folder (one of them)
 STUDY_MARKERS = ("runs", "summary.csv", "study.h5")
 
@@ -40,11 +42,11 @@ def run_task(payload: dict) -> dict:
     """Worker entry: run one case (a dict) and return its record (plain data)."""
     from threadpoolctl import threadpool_limits
 
-    from tivbi.pipeline import run_case
     from tivbi.case import Case
 
     with threadpool_limits(1):
-        result, summary = run_case(Case.from_dict(payload["case"]), cutoff_hz=payload["cutoff_hz"])
+        result, summary = run_case(Case.from_dict(payload["case"]), cutoff_hz=payload["cutoff_hz"],
+                                   store=payload.get("bridge_store"))
     return {
         **{k: payload[k] for k in ("key", "condition", "sample", "settings")},
         "summary": summary,
@@ -214,9 +216,21 @@ def _warn(text: str) -> None:
     print(text, file=sys.stderr, flush=True)
 
 
-def _payloads(tasks: list[Task]) -> list[dict]:
+def _payloads(tasks: list[Task], bridge_store: Path) -> list[dict]:
     return [{"key": t.key, "condition": t.condition, "sample": t.sample, "case": t.case.to_dict(),
-             "cutoff_hz": t.cutoff_hz, "settings": t.settings} for t in tasks]
+             "cutoff_hz": t.cutoff_hz, "settings": t.settings, "bridge_store": str(bridge_store)} for t in tasks]
+
+
+def _first_per_bridge(payloads: list[dict]) -> list[int]:
+    """Index of the first payload of each distinct bridge (run before the others, in
+    this process, so that the workers find its modes and flexibilities stored)."""
+    seen, first = set(), []
+    for i, p in enumerate(payloads):
+        key = json.dumps(p["case"]["bridge"], sort_keys=True)
+        if key not in seen:
+            seen.add(key)
+            first.append(i)
+    return first
 
 
 # Executors yield (payload, record, None) for a finished run and (payload, None, exception) for a failed
@@ -319,13 +333,14 @@ def run_study(study: Study, out, executor: str = "serial", workers: int = 2, sch
         store.remove_partial()
         tasks = study.tasks()
         todo = [t for t in tasks if not store.usable(t.key)]
-        payloads = _payloads(todo)
+        payloads = _payloads(todo, out / BRIDGE_STORE)
         if executor == "serial":
-            stream = _serial(payloads)
-        elif executor == "processes":
-            stream = _processes(payloads, workers)
-        else:
-            stream = _dask(payloads, workers, scheduler)
+            stages = [lambda: _serial(payloads)]
+        else:  # one run per bridge first, here: its modes and flexibilities are then shared through the store
+            first = set(_first_per_bridge(payloads))
+            rest = [p for i, p in enumerate(payloads) if i not in first]
+            stages = [lambda: _serial([payloads[i] for i in sorted(first)]),
+                      lambda: _processes(rest, workers) if executor == "processes" else _dask(rest, workers, scheduler)]
         bar = None
         if progress:
             from tqdm import tqdm
@@ -333,13 +348,17 @@ def run_study(study: Study, out, executor: str = "serial", workers: int = 2, sch
             bar = tqdm(total=len(tasks), initial=len(tasks) - len(todo), desc=f"study {study.name}", unit="run")
         failures = []
         try:
-            for payload, record, exc in stream:
-                if exc is not None:
-                    failures.append((payload, exc))
-                    continue
-                store.save(record)
-                if bar is not None:
-                    bar.update(1)
+            for stage in stages:
+                for payload, record, exc in stage():
+                    if exc is not None:
+                        failures.append((payload, exc))
+                        continue
+                    store.save(record)
+                    if bar is not None:
+                        bar.update(1)
+                if failures:
+                    break
+                forget_bridges()  # the workers build their own; free this process's copy
         finally:
             if bar is not None:
                 bar.close()
@@ -368,15 +387,19 @@ def _raise_failure(study: Study, store: RunStore, tasks, payload: dict, exc: Exc
 
 
 def condition_rows(study: Study, store: RunStore) -> list[dict]:
-    """Per condition: the varied fields and mean / max / min / std over samples."""
+    """Per condition: the varied fields and mean / max / min / std over samples of
+    every tabulated response (:func:`tivbi.pipeline.tabulated`: the impact factor,
+    deflection, deck acceleration, and each stress point's peak, impact factor
+    and fatigue damage)."""
     tasks = study.tasks()
     fields = study.varied_fields()
     rows = []
     for i, cond in enumerate(study.condition_list()):
         runs = [store.load(t.key)["summary"] for t in tasks if t.condition == i]
         row = {"condition": i, **{f: cond.get(f, "") for f in fields}, "n_samples": len(runs)}
-        for name in STAT_FIELDS:
-            v = np.array([r[name] for r in runs])
+        table = [tabulated(r) for r in runs]
+        for name in table[0]:
+            v = np.array([t[name] for t in table])
             row.update({f"{name}_mean": v.mean(), f"{name}_max": v.max(), f"{name}_min": v.min(),
                         f"{name}_std": v.std(ddof=1) if len(v) > 1 else 0.0})
         for method in ("definition", "jtg-j21"):

@@ -9,6 +9,13 @@ central-difference method):
 (damping and tyre dampers use the half-step velocity). The stable step is
 2 / omega_max with omega_max from power iteration on M^-1 K; a step above it,
 or a solution that blows up, raises ExplicitInstabilityError with the stable step.
+
+The whole step runs in Taichi (:mod:`tivbi.vbi.explicit_kernels`): one pass over
+the element data per step with the velocity and displacement update, the tyre
+forces, the vehicles' ODE and the records fused into it, several steps per
+kernel launch, on the renumbered, chunked stiffness of
+:func:`tivbi.fem.operator.chunked_stiffness`. Outputs and the states handed to
+``on_step`` are in the user's node numbering.
 """
 from __future__ import annotations
 
@@ -17,11 +24,21 @@ from typing import Callable
 
 import numpy as np
 
+from tivbi import backend
 from tivbi.errors import ExplicitInstabilityError, InputError
 from tivbi.fem import FreeSystem
+from tivbi.fem.operator import ChunkedStiffness, chunked_stiffness
+from tivbi.vbi import explicit_kernels as xk
 from tivbi.vbi.contact import ContactHistory
 from tivbi.vbi.deck import DeckPoints
 from tivbi.vbi.newmark import Histories
+
+#: steps per kernel launch (unrolled in the kernel; 1 where on_step needs every state)
+SUBSTEPS = 8
+#: steps between blow-up checks (the kernel keeps max |u| of every step)
+CHECK_EVERY = 50
+#: boundary nodes per block of the kernel's boundary pass
+BOUNDARY_BLOCK = 256
 
 
 def stable_step_s(system: FreeSystem, safety: float = 0.8) -> float:
@@ -33,26 +50,153 @@ def stable_step_s(system: FreeSystem, safety: float = 0.8) -> float:
 class ExplicitBridge:
     """The bridge for :func:`integrate`: its free-DOF system, the output points,
     Rayleigh damping (alpha 1/s, beta s) and the stable step (s, from
-    :func:`stable_step_s` with safety 1)."""
+    :func:`stable_step_s` with safety 1).
+
+    ``state_every``: ``on_step(j, u)`` is called after every step; u is the node
+    displacement array (n, 6) at steps that are multiples of ``state_every`` and at
+    the last step, None at the others (0: only the last). The default (1) hands
+    every state over, which costs a kernel launch and a copy per step; give the
+    snapshot interval to run ``substeps`` steps per launch.
+    ``renumber``: work in reverse Cuthill-McKee order (outputs unchanged).
+    ``precision``: "f64", or "f32" element coefficients (see benchmarks/results/explicit.md)."""
 
     system: FreeSystem
     outputs: DeckPoints
     rayleigh: tuple[float, float] = (0.0, 0.0)
     stable_dt_s: float | None = None
+    state_every: int = 1
+    substeps: int = SUBSTEPS
+    renumber: bool = True
+    precision: str = "f64"
 
     def full_field(self, u: np.ndarray) -> np.ndarray:
+        if u is None:
+            raise InputError("explicit: this step's state was not kept (ExplicitBridge.state_every)")
         return u.copy()
+
+    def operator(self) -> ChunkedStiffness:
+        return chunked_stiffness(self.system.model, renumber=self.renumber, precision=self.precision)
+
+
+class _Run:
+    """The pools of one run (layouts: tivbi.vbi.explicit_kernels)."""
+
+    def __init__(self, bridge: ExplicitBridge, contact: ContactHistory, op: ChunkedStiffness):
+        system, outputs = bridge.system, bridge.outputs
+        part = op.partition
+        n, n_steps = system.n_nodes, contact.n_steps
+        n_w, n_v = len(contact.tyre_k), contact.M.shape[0]
+        out_w = np.asarray(outputs.weights, dtype=float).reshape(len(outputs.weights), -1)
+        out_d = np.asarray(outputs.dofs, dtype=np.int64).reshape(out_w.shape)
+        n_out, k_out = out_w.shape
+        alpha, beta = (float(x) for x in bridge.rayleigh)
+        self.stiff = beta != 0.0
+        self.n_chunks = op.n_chunks
+        self.n_bb = (len(part.boundary) + BOUNDARY_BLOCK - 1) // BOUNDARY_BLOCK
+        minv = part.to_internal(system.inverse_lumped_mass())
+        # ---- state (f64)
+        sizes = dict(U=6 * n, V=6 * n, MINV=6 * n, SLOT=6 * max(part.n_slots, 1),
+                     ACC=6 * n if self.stiff else 0, FEXT=6 * n if self.stiff else 0,
+                     Y=n_v, YV=n_v, DYN=n_w, FORCE=n_w, RHS=n_v, YA=n_v, VSAVE=max(n_out * k_out, 1),
+                     CMAX=self.n_chunks, BMAX=max(self.n_bb, 1))
+        so = _offsets(sizes)
+        st = np.zeros(so["_end"] + 1)
+        st[so["MINV"]:so["MINV"] + 6 * n] = minv.ravel()
+        st[so["Y"]:so["Y"] + n_v] = contact.initial_vehicle_state()
+        # ---- run data (f64): contact per step, histories, vehicles, outputs, springs, scalars
+        hw = 2 * n_out + 2 * n_v + n_w
+        con = np.concatenate([contact.points.weights.reshape(n_steps + 1, n_w, 4),
+                              contact.points.slopes.reshape(n_steps + 1, n_w, 4),
+                              contact.road_m[..., None], contact.road_rate_m_s[..., None]], axis=2)
+        veh = np.concatenate([np.linalg.inv(contact.M).ravel(), contact.K.ravel(), contact.C.ravel(),
+                              contact.L.ravel(), contact.tyre_k, contact.tyre_c, contact.static_load_n,
+                              contact.tyre_c * contact.speed_x_m_s])
+        fsizes = dict(CON=con.size, HIST=(n_steps + 1) * hw, VEH=veh.size, OW=max(n_out * k_out, 1),
+                      SPK=max(len(op.spring_k), 1), DT=1, ALPHA=1, BETA=1)
+        fo = _offsets(fsizes)
+        rf = np.zeros(fo["_end"] + 1)
+        rf[fo["CON"]:fo["CON"] + con.size] = con.ravel()
+        rf[fo["VEH"]:fo["VEH"] + veh.size] = veh
+        rf[fo["OW"]:fo["OW"] + out_w.size] = out_w.ravel()
+        rf[fo["SPK"]:fo["SPK"] + len(op.spring_k)] = op.spring_k
+        rf[fo["DT"]], rf[fo["ALPHA"]], rf[fo["BETA"]] = contact.dt_s, alpha, beta
+        # ---- run data (i32)
+        cdof = part.flat_dofs_to_internal(contact.points.dofs.reshape(n_steps + 1, n_w, 4))
+        odof = part.flat_dofs_to_internal(out_d)
+        isizes = dict(CDOF=cdof.size, ODOF=max(odof.size, 1), SPDOF=max(len(op.spring_dofs), 1), PREV=4 * n_w)
+        io = _offsets(isizes, start=xk.R_LEN)
+        ri = np.zeros(io["_end"] + 1, dtype=np.int64)
+        ri[io["CDOF"]:io["CDOF"] + cdof.size] = cdof.ravel()
+        ri[io["ODOF"]:io["ODOF"] + odof.size] = odof.ravel()
+        ri[io["SPDOF"]:io["SPDOF"] + len(op.spring_dofs)] = op.spring_dofs
+        head = {xk.R_N: n_steps, xk.R_W: n_w, xk.R_NV: n_v, xk.R_NOUT: n_out, xk.R_OK: k_out,
+                xk.R_NSPR: len(op.spring_dofs),
+                xk.R_NBB: self.n_bb, xk.R_BBS: BOUNDARY_BLOCK, xk.R_HW: hw}
+        for name, val in io.items():
+            if name != "_end":
+                head[getattr(xk, "R_" + name)] = val
+        for name, val in fo.items():
+            if name != "_end":
+                head[getattr(xk, "R_" + name)] = val
+        for name, val in so.items():
+            if name != "_end":
+                head[getattr(xk, "R_" + name)] = val
+        for k, v in head.items():
+            ri[k] = v
+        if max(len(st), len(rf), int(ri.max(initial=0)), len(ri)) >= 2**31:
+            raise InputError(f"explicit: {n_steps} steps x {n_w} wheels exceed the kernel's 32-bit indexing; "
+                             "split the run or raise dt_s")
+        self.ri = np.ascontiguousarray(ri.astype(np.int32))
+        self.st, self.rf = st, rf
+        self.so, self.fo = so, fo
+        self.n, self.n_out, self.n_v, self.n_w, self.hw = n, n_out, n_v, n_w, hw
+        self.n_steps = n_steps
+
+    def launch(self, op: ChunkedStiffness, j0: int, n_sub: int, substeps: int) -> None:
+        self.ri[xk.R_J0], self.ri[xk.R_NSUB] = j0, n_sub
+        xk.advance(op.opi, op.kd, self.st, self.ri, self.rf, substeps, self.stiff)
+
+    def peak_and_reset(self) -> float:
+        a = self.st[self.so["CMAX"]:self.so["CMAX"] + self.n_chunks]
+        b = self.st[self.so["BMAX"]:self.so["BMAX"] + max(self.n_bb, 1)]
+        peak = max(float(a.max(initial=0.0)), float(b.max(initial=0.0)))
+        a[:] = 0.0
+        b[:] = 0.0
+        return peak
+
+    def u_internal(self) -> np.ndarray:
+        return self.st[self.so["U"]:self.so["U"] + 6 * self.n].reshape(self.n, 6)
+
+    def v_internal(self) -> np.ndarray:
+        return self.st[self.so["V"]:self.so["V"] + 6 * self.n].reshape(self.n, 6)
+
+    def histories(self) -> Histories:
+        h = self.rf[self.fo["HIST"]:self.fo["HIST"] + (self.n_steps + 1) * self.hw].reshape(self.n_steps + 1, self.hw)
+        no, nv = self.n_out, self.n_v
+        return Histories(deck_m=h[:, :no].copy(), deck_acceleration_m_s2=h[:, no:2 * no].copy(),
+                         vehicle_dofs=h[:, 2 * no:2 * no + nv].copy(),
+                         vehicle_accelerations=h[:, 2 * no + nv:2 * no + 2 * nv].copy(),
+                         force_n=h[:, 2 * no + 2 * nv:].copy(), in_contact=np.ones((self.n_steps + 1, self.n_w), dtype=bool))
+
+
+def _offsets(sizes: dict, start: int = 0) -> dict:
+    out, pos = {}, start
+    for name, size in sizes.items():
+        out[name] = pos
+        pos += int(size)
+    out["_end"] = pos
+    return out
 
 
 def integrate(bridge: ExplicitBridge, contact: ContactHistory, separation: bool = False,
               on_step: Callable[[int, np.ndarray], None] | None = None) -> Histories:
     """Advance bridge + vehicles explicitly (the signature of
-    :func:`tivbi.vbi.newmark.integrate`; wheels cannot lift off here)."""
+    :func:`tivbi.vbi.newmark.integrate`; wheels cannot lift off here).
+    ``on_step(j, u)``: see :class:`ExplicitBridge` (``state_every``)."""
     if separation:
         raise InputError("analysis.separation = true: wheel lift-off is available with the modal and implicit "
                          "methods, not explicit")
-    system, outputs = bridge.system, bridge.outputs
-    model = system.model
+    system = bridge.system
     dt = contact.dt_s
     stable = bridge.stable_dt_s if bridge.stable_dt_s is not None else stable_step_s(system, safety=1.0)
     if dt > stable:
@@ -60,62 +204,38 @@ def integrate(bridge: ExplicitBridge, contact: ContactHistory, separation: bool 
             f"explicit: dt = {dt:.3e} s exceeds the stable step 2/omega_max = {stable:.3e} s; "
             f"use dt_s <= {0.8 * stable:.3e} s"
         )
-    minv = system.inverse_lumped_mass()
-    mdiag = system.lumped_mass_diagonal()
-    op = model.stiffness_operator()
-    alpha, beta = bridge.rayleigh
-    n_steps, n_w = contact.n_steps, len(contact.tyre_k)
-    k, c, ps, L = contact.tyre_k, contact.tyre_c, contact.static_load_n, contact.L
-    pts = contact.points
-    mv_inv = np.linalg.inv(contact.M)
-    cv = c * contact.speed_x_m_s
-    u = np.zeros((model.n_nodes, 6))
-    v = np.zeros_like(u)
-    y = contact.initial_vehicle_state()
-    yv = np.zeros_like(y)
-
-    def accelerations(j, u, v, y, yv):
-        flat_u, flat_v = u.ravel(), v.ravel()
-        w, ws = pts.weights[j], pts.slopes[j]
-        d = pts.dofs[j]
-        s = np.einsum("wk,wk->w", w, flat_u[d])
-        sd = np.einsum("wk,wk->w", w, flat_v[d])
-        ss = np.einsum("wk,wk->w", ws, flat_u[d])
-        road, rate = contact.road_m[j], contact.road_rate_m_s[j]
-        dyn = k * (s + road) + c * (sd + rate) + cv * ss
-        force = ps + dyn - k * (L @ y) - c * (L @ yv)
-        f = np.zeros(6 * model.n_nodes)
-        np.add.at(f, d.ravel(), -(w * force[:, None]).ravel())
-        f = f.reshape(-1, 6)
-        ku = op.apply(u + beta * v) if beta else op.apply(u)
-        a = minv * (f - ku - alpha * mdiag * v)
-        ya = mv_inv @ (L.T @ dyn - contact.K @ y - contact.C @ yv)
-        return a, ya, force
-
-    out = Histories.zeros(n_steps, len(outputs.weights), len(y), n_w)
-    a, ya, force = accelerations(0, u, v, y, yv)
-    out.vehicle_dofs[0], out.force_n[0] = y, force
-    scale = 0.0
-    for j in range(1, n_steps + 1):
-        v += 0.5 * dt * a
-        yv += 0.5 * dt * ya
-        u += dt * v
-        y = y + dt * yv
-        a, ya, force = accelerations(j, u, v, y, yv)
-        v += 0.5 * dt * a
-        yv += 0.5 * dt * ya
-        out.deck_m[j] = outputs.deflection(u.ravel())
-        out.deck_acceleration_m_s2[j] = outputs.deflection(a.ravel())
-        out.vehicle_dofs[j], out.force_n[j] = y, force
-        out.vehicle_accelerations[j] = ya
-        if j % 50 == 0 or j == n_steps:
-            peak = float(np.abs(u).max())
-            if not np.isfinite(peak) or (scale > 0 and peak > 1e4 * scale) or peak > 1e3:
+    backend.ensure()
+    op = bridge.operator()
+    run = _Run(bridge, contact, op)
+    n_steps = contact.n_steps
+    every = bridge.state_every
+    if on_step is not None and every is not None and every < 0:
+        raise InputError(f"ExplicitBridge.state_every = {every}: must be >= 0")
+    per_launch = max(int(bridge.substeps), 1)
+    if on_step is not None and every == 1:
+        per_launch = 1  # every state is handed over
+    scale, since_check, j = 0.0, 0, 0
+    while j < n_steps:
+        n_sub = min(per_launch, n_steps - j)
+        if on_step is not None and every:
+            n_sub = min(n_sub, every - j % every)  # end launches on the states on_step needs
+        run.launch(op, j, n_sub, per_launch)
+        j += n_sub
+        since_check += n_sub
+        if since_check >= CHECK_EVERY or j == n_steps:
+            since_check = 0
+            peak = run.peak_and_reset()
+            if not np.isfinite(peak) or peak >= xk.NOT_FINITE or (scale > 0 and peak > 1e4 * scale) or peak > 1e3:
                 raise ExplicitInstabilityError(
-                    f"explicit: solution blew up at t = {contact.t_s[j]:.4f} s (max |u| = {peak:.3e}) "
+                    f"explicit: solution blew up by t = {contact.t_s[j]:.4f} s (max |u| = {peak:.3e}) "
                     f"with dt = {dt:.3e} s; the stable step estimate is {stable:.3e} s"
                 )
             scale = max(scale, peak)
         if on_step is not None:
-            on_step(j, u)
-    return out
+            for k in range(j - n_sub + 1, j + 1):
+                keep = k == n_steps or (every and k % every == 0)
+                on_step(k, op.partition.to_user(run.u_internal()) if keep and k == j else None)
+    # the records of the last step; its accelerations need one more (unrecorded) advance
+    run.launch(op, n_steps, 1, per_launch)
+    xk.finish(run.ri, run.rf, run.st)
+    return run.histories()

@@ -13,6 +13,7 @@ import numpy as np
 import scipy.sparse as sp
 
 from tivbi.fem import FreeSystem
+from tivbi.fem.stress import LinearRows
 from tivbi.vbi.deck import DeckPoints
 from tivbi.vbi.newmark import Coupling, coefficients
 
@@ -21,7 +22,7 @@ class ImplicitBridge:
     """A :class:`tivbi.vbi.newmark.NewmarkBridge` on every free DOF of ``system``;
     Rayleigh damping C = alpha M + beta K (alpha 1/s, beta s)."""
 
-    def __init__(self, system: FreeSystem, dt_s: float, wheels: DeckPoints, outputs: DeckPoints,
+    def __init__(self, system: FreeSystem, dt_s: float, wheels: DeckPoints, outputs: LinearRows,
                  rayleigh=(0.0, 0.0), lumped: bool = False):
         index = system.index
         self._system = system

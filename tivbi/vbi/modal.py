@@ -15,6 +15,7 @@ from __future__ import annotations
 import numpy as np
 
 from tivbi.fem import FreeSystem
+from tivbi.fem.stress import LinearRows
 from tivbi.vbi.deck import DeckPoints
 from tivbi.vbi.newmark import Coupling, coefficients
 
@@ -44,7 +45,7 @@ class ModalBridge:
     ``system`` given: static correction of the truncated modes (see module doc)."""
 
     def __init__(self, frequencies_hz, shapes, damping_ratio, dt_s: float, wheels: DeckPoints,
-                 outputs: DeckPoints, system: FreeSystem | None = None):
+                 outputs: LinearRows, system: FreeSystem | None = None):
         flat = np.asarray(shapes).reshape(len(frequencies_hz), -1)
         self.omega = 2.0 * np.pi * np.asarray(frequencies_hz, dtype=float)
         self.zeta = np.broadcast_to(np.asarray(damping_ratio, dtype=float), self.omega.shape)

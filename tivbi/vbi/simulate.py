@@ -15,6 +15,7 @@ import numpy as np
 from tivbi import __version__, progress, validate
 from tivbi.case import METHODS, Case
 from tivbi.errors import InputError
+from tivbi.fem.stress import LinearRows
 from tivbi.resources import check_memory
 from tivbi.roughness import MeasuredRoughness, Roughness
 from tivbi.vbi import explicit, newmark
@@ -23,6 +24,7 @@ from tivbi.vbi.contact import ContactHistory, contact_history
 from tivbi.vbi.implicit import ImplicitBridge
 from tivbi.vbi.modal import ModalBridge
 from tivbi.vbi.modes_cache import modes_below, rayleigh_coefficients
+from tivbi.vbi.monitors import monitor_rows, monitor_values
 from tivbi.vehicles import Traffic, VehicleRun, kmh_to_m_s, load_vehicle
 
 ROAD_BAND_MAX_CPM = 2.83
@@ -45,7 +47,10 @@ class Result:
     lines (m); snapshots: [(t_s, u (n, 6))]. Accelerations as the integrator
     computed them: deck_acceleration_m_s2 (N+1, points), downward positive like the
     deflections (modal: of the modes below the cut-off); vehicle_accelerations
-    (N+1, n_v) of every vehicle DOF (m/s^2, rad/s^2).
+    (N+1, n_v) of every vehicle DOF (m/s^2, rad/s^2). stresses / static_stresses
+    (N+1, monitors) at the ``[[output.stresses]]`` points (Pa; N for component N),
+    dynamic and under the static wheel loads; monitors: where each point is
+    (:class:`tivbi.vbi.monitors.Monitor`).
     """
 
     case: Case
@@ -62,6 +67,9 @@ class Result:
     frequencies_hz: np.ndarray
     deck_acceleration_m_s2: np.ndarray | None = None
     vehicle_accelerations: np.ndarray | None = None
+    stresses: np.ndarray | None = None
+    static_stresses: np.ndarray | None = None
+    monitors: tuple = ()
     support_x_m: tuple = ()
     info: dict = field(default_factory=dict)
     snapshots: list = field(default_factory=list)
@@ -269,10 +277,13 @@ def simulate(case: Case, bridge: DeckBridge, method: str | None = None) -> Resul
     traffic = traffic_of(case, deck.x_range_m)
     span = bridge.first_span_m
     points = np.array(case.output.points_m if case.output.points_m is not None else [(0.5 * (span[0] + span[1]), 0.0)])
-    outputs = deck.points(points[:, 0], points[:, 1])
-    if not outputs.on_deck.all():
-        bad = points[~outputs.on_deck][0]
+    deck_points = deck.points(points[:, 0], points[:, 1])
+    if not deck_points.on_deck.all():
+        bad = points[~deck_points.on_deck][0]
         raise InputError(f"output.points_m: point {bad.tolist()} m is not on the deck")
+    monitors, monitor_probes = monitor_rows(model, case.output.stresses)
+    outputs = _stack(_deck_rows(deck_points, monitor_probes.dofs.shape[1]), monitor_probes)
+    n_points = len(points)
     if an.separation and method == "explicit":
         raise InputError("analysis.separation = true: wheel lift-off is available with the modal and implicit "
                          "methods, not explicit")
@@ -310,16 +321,21 @@ def simulate(case: Case, bridge: DeckBridge, method: str | None = None) -> Resul
                 snapshots.append((float(t[j]), solver.full_field(u)))
 
         hist = integrate(solver, contact, an.separation, on_step)
-    with progress.phase(f"static influence surface at {len(outputs.weights)} output point(s)"):
+    with progress.phase(f"static influence surfaces of {len(outputs.weights)} output row(s)"):
         static = _static_history(system, outputs, contact)
     return Result(
-        case=case, method=method, t_s=t, deflection_m=-hist.deck_m, static_deflection_m=static,
+        case=case, method=method, t_s=t, deflection_m=-hist.deck_m[:, :n_points],
+        static_deflection_m=-static[:, :n_points],
         points_m=points, contact_forces_n=hist.force_n, vehicle_dofs=hist.vehicle_dofs,
         wheel_x_m=contact.wheel_x_m, wheel_y_m=contact.wheel_y_m, in_contact=hist.in_contact,
-        frequencies_hz=freqs, deck_acceleration_m_s2=-hist.deck_acceleration_m_s2,
-        vehicle_accelerations=hist.vehicle_accelerations, support_x_m=tuple(bridge.support_x_m), snapshots=snapshots,
+        frequencies_hz=freqs, deck_acceleration_m_s2=-hist.deck_acceleration_m_s2[:, :n_points],
+        vehicle_accelerations=hist.vehicle_accelerations,
+        stresses=monitor_values(monitors, hist.deck_m[:, n_points:]),
+        static_stresses=monitor_values(monitors, static[:, n_points:]), monitors=tuple(monitors),
+        support_x_m=tuple(bridge.support_x_m), snapshots=snapshots,
         info=dict(dt_s=dt, n_steps=n_steps, n_modes=len(freqs), cutoff_hz=cutoff, n_dof=6 * model.n_nodes,
                   n_free_dof=system.n, wall_s=time.perf_counter() - clock, solver=system.backend,
+                  vehicle_dofs=[r.vehicle.n_dof for r in traffic.runs],
                   tivbi_version=__version__),
     )
 
@@ -330,15 +346,28 @@ def _modal_damping(rayleigh, freqs):
     return alpha / (2 * w) + beta * w / 2
 
 
-def _static_history(system, outputs, contact) -> np.ndarray:
-    """Static deflection (downward positive) at the outputs under the static wheel
-    loads at each step: one solve per output point for its influence surface
-    (Maxwell-Betti: deflection at o from a load at x = deflection at x from a load at o)."""
+def _deck_rows(points, width: int) -> LinearRows:
+    """The deck points' deflection weights as rows padded to ``width`` columns."""
+    width = max(width, points.dofs.shape[1])
+    dofs = np.zeros((len(points.dofs), width), dtype=np.int64)
+    weights = np.zeros((len(points.dofs), width))
+    dofs[:, : points.dofs.shape[1]], weights[:, : points.dofs.shape[1]] = points.dofs, points.weights
+    return LinearRows(dofs, weights)
+
+
+def _stack(a: LinearRows, b: LinearRows) -> LinearRows:
+    return LinearRows(np.concatenate([a.dofs, b.dofs]), np.concatenate([a.weights, b.weights]))
+
+
+def _static_history(system, outputs: LinearRows, contact) -> np.ndarray:
+    """Static value r . u of each output row r under the static wheel loads at each
+    step (steps, rows): one solve per row for its influence surface (Maxwell-Betti:
+    r . u under a load at x = the deflection at x under the load r)."""
     n_out = len(outputs.weights)
     loads = np.zeros((6 * system.n_nodes, n_out))
     for o in range(n_out):
-        np.add.at(loads[:, o], outputs.dofs[o], -outputs.weights[o])
-    surfaces = system.expand(system.solve(loads[system.free]).T).reshape(n_out, -1)  # unit downward loads
+        np.add.at(loads[:, o], outputs.dofs[o], outputs.weights[o])
+    surfaces = system.expand(system.static_solutions(loads[system.free]).T).reshape(n_out, -1)
     pts = contact.points
-    infl = -np.einsum("swk,oswk->osw", pts.weights, surfaces[:, pts.dofs])  # (out, steps, wheels)
-    return np.einsum("osw,w->so", infl, contact.static_load_n)
+    infl = np.einsum("swk,oswk->osw", pts.weights, surfaces[:, pts.dofs])  # r . u per unit upward wheel force
+    return -np.einsum("osw,w->so", infl, contact.static_load_n)  # wheels push down

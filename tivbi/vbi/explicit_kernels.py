@@ -1,0 +1,343 @@
+"""Taichi kernels of the explicit (central-difference) bridge + vehicles step, f64.
+
+One launch of :func:`advance` runs up to ``substeps`` whole steps (unrolled at
+compile time); each step is three offloaded tasks:
+
+1. serial, tiny: the wheels (deck displacement, velocity and slope under each
+   wheel from a few DOFs), the tyre forces, the records (deck outputs, vehicle
+   DOFs, forces), the vehicle ODE (leapfrog, the same half kicks as the bridge),
+   and the tyre and spring forces applied to the bridge velocity as impulses;
+2. parallel over chunks (:mod:`tivbi.fem.renumber`): every element product adds
+   ``-kick M^-1 K_e u_e`` straight into the velocity of the nodes interior to its
+   chunk (results for chunk-boundary nodes go to slots), then the chunk's interior
+   nodes drift, ``u += dt v``, and their max |u| is kept;
+3. parallel over blocks of boundary nodes: the slots are summed in a fixed order,
+   kick and drift as in 2.
+
+So a step streams the element data once and reads and writes u and v once: the
+K u product itself, plus the vector update folded into it. Nothing is allocated
+per step and no float atomics are used: the results do not depend on the thread
+count. With stiffness-proportional (Rayleigh beta) damping the elements need
+u + beta v of the previous half step, so the products then accumulate in a
+separate array and the tyre loads go through a node force array (``stiff``).
+
+The pools (one i32 ``ri`` and two f64 ``st`` (state), ``rf`` (run data) arrays,
+offsets in the ``R_*`` header of ``ri``) keep the argument count, and so the
+launch cost, small.
+"""
+import taichi as ti
+
+from tivbi.fem.operator import (
+    CHUNK_ROW, H_BNODE, H_BPTR, H_CHUNKS, H_GEOM, H_KLOC, H_LCONN, H_LKE, H_LSLOT, H_NB, H_NC, H_SCONN, H_SSLOT,
+    LINE_COEFFS, SHELL, SHELL_COEFFS, SHELL_GEOM, line_product, shell_product,
+)
+
+# ---- header of the run's i32 pool ``ri`` ----------------------------------------
+(R_J0, R_NSUB, R_N, R_W, R_NV, R_NOUT, R_OK, R_NSPR, R_NBB, R_BBS,
+ R_CDOF, R_ODOF, R_SPDOF, R_PREV,
+ R_CON, R_HIST, R_HW, R_VEH, R_OW, R_SPK, R_DT, R_ALPHA, R_BETA,
+ R_U, R_V, R_MINV, R_SLOT, R_ACC, R_FEXT, R_Y, R_YV, R_DYN, R_FORCE, R_RHS, R_YA, R_VSAVE, R_CMAX, R_BMAX,
+ R_LEN) = range(39)
+# a history row (R_HW columns): deck outputs (R_NOUT), their accelerations (R_NOUT),
+# vehicle DOFs (R_NV), vehicle accelerations (R_NV), tyre forces (R_W)
+#: floats per wheel and step in the contact block of ``rf``: weights (4), slopes (4), road, rate
+CONTACT_PER_WHEEL = 10
+#: the value max |u| is set to when u is not finite
+NOT_FINITE = 1.0e300
+
+
+@ti.func
+def wheel_forces(ri: ti.template(), rf: ti.template(), st: ti.template(), j):
+    """Tyre forces at step j (st[R_FORCE]) and their dynamic part (st[R_DYN]) from the
+    bridge state u_j, v_{j-1/2} and the vehicle state y_j, yv_{j-1/2}."""
+    nw, nv = ri[R_W], ri[R_NV]
+    ou, ov = ri[R_U], ri[R_V]
+    veh = ri[R_VEH]
+    ol = veh + 3 * nv * nv
+    ok = ol + nw * nv
+    for w in range(nw):
+        cb = ri[R_CON] + (j * nw + w) * CONTACT_PER_WHEEL
+        db = ri[R_CDOF] + (j * nw + w) * 4
+        s = 0.0
+        sd = 0.0
+        ss = 0.0
+        for k in ti.static(range(4)):
+            d = ri[db + k]
+            s += rf[cb + k] * st[ou + d]
+            sd += rf[cb + k] * st[ov + d]
+            ss += rf[cb + 4 + k] * st[ou + d]
+        kt, ct, ps, cv = rf[ok + w], rf[ok + nw + w], rf[ok + 2 * nw + w], rf[ok + 3 * nw + w]
+        dyn = kt * (s + rf[cb + 8]) + ct * (sd + rf[cb + 9]) + cv * ss
+        ly = 0.0
+        lyv = 0.0
+        for q in range(nv):
+            ly += rf[ol + w * nv + q] * st[ri[R_Y] + q]
+            lyv += rf[ol + w * nv + q] * st[ri[R_YV] + q]
+        st[ri[R_DYN] + w] = dyn
+        st[ri[R_FORCE] + w] = ps + dyn - kt * ly - ct * lyv
+
+
+@ti.func
+def record(ri: ti.template(), rf: ti.template(), st: ti.template(), j):
+    """hist[j]: output rows (value = sum_k weight_k u[dof_k]; deck points: upward
+    displacement), vehicle DOFs, tyre forces; and the acceleration of the output rows
+    at step j - 1 from the velocity change of that step's kick (saved below)."""
+    nw, nv, no, ok = ri[R_W], ri[R_NV], ri[R_NOUT], ri[R_OK]
+    hb = ri[R_HIST] + j * ri[R_HW]
+    for o in range(no):
+        acc = 0.0
+        for k in range(ok):
+            acc += rf[ri[R_OW] + ok * o + k] * st[ri[R_U] + ri[ri[R_ODOF] + ok * o + k]]
+        rf[hb + o] = acc
+    for q in range(nv):
+        rf[hb + 2 * no + q] = st[ri[R_Y] + q]
+    for w in range(nw):
+        rf[hb + 2 * no + 2 * nv + w] = st[ri[R_FORCE] + w]
+    output_accelerations(ri, rf, st, j)
+
+
+@ti.func
+def output_accelerations(ri: ti.template(), rf: ti.template(), st: ti.template(), j):
+    """Acceleration of the output rows at step j - 1 >= 1: (v_{j-1/2} - v_{j-3/2}) / dt
+    (the old loop's a_{j-1}); then v_{j-1/2} at the output DOFs is saved."""
+    no, ok = ri[R_NOUT], ri[R_OK]
+    if j >= 2:
+        hb = ri[R_HIST] + (j - 1) * ri[R_HW]
+        dt = rf[ri[R_DT]]
+        for o in range(no):
+            acc = 0.0
+            for k in range(ok):
+                i = ok * o + k
+                acc += rf[ri[R_OW] + i] * (st[ri[R_V] + ri[ri[R_ODOF] + i]] - st[ri[R_VSAVE] + i])
+            rf[hb + no + o] = acc / dt
+    for i in range(no * ok):
+        st[ri[R_VSAVE] + i] = st[ri[R_V] + ri[ri[R_ODOF] + i]]
+
+
+@ti.func
+def vehicle_step(ri: ti.template(), rf: ti.template(), st: ti.template(), j, dt):
+    """ya = M^-1 (L^T dyn - K y - C yv); the two half kicks of the old loop
+    (one at j = 0), then the drift y += dt yv."""
+    nw, nv = ri[R_W], ri[R_NV]
+    veh = ri[R_VEH]
+    om, okv, ocv, ol = veh, veh + nv * nv, veh + 2 * nv * nv, veh + 3 * nv * nv
+    oy, oyv, orhs, oya = ri[R_Y], ri[R_YV], ri[R_RHS], ri[R_YA]
+    for p in range(nv):
+        acc = 0.0
+        for w in range(nw):
+            acc += rf[ol + w * nv + p] * st[ri[R_DYN] + w]
+        for q in range(nv):
+            acc -= rf[okv + p * nv + q] * st[oy + q] + rf[ocv + p * nv + q] * st[oyv + q]
+        st[orhs + p] = acc
+    for p in range(nv):
+        acc = 0.0
+        for q in range(nv):
+            acc += rf[om + p * nv + q] * st[orhs + q]
+        st[oya + p] = acc
+        if j >= 1:
+            rf[ri[R_HIST] + j * ri[R_HW] + 2 * ri[R_NOUT] + nv + p] = acc
+    h = 0.5 * dt
+    for p in range(nv):
+        yv = st[oyv + p]
+        if j > 0:
+            yv = yv + h * st[oya + p]
+        yv = yv + h * st[oya + p]
+        st[oyv + p] = yv
+        st[oy + p] = st[oy + p] + dt * yv
+
+
+@ti.func
+def bridge_loads(ri: ti.template(), rf: ti.template(), st: ti.template(), j, kick, scale, stiff: ti.template()):
+    """Tyre loads -w_k P (consistent nodal loads) and spring forces -k u at step j:
+    as velocity impulses kick M^-1 f (times ``scale`` = 1 / (1 - kick alpha), which
+    the chunk pass multiplies back), or (``stiff``) into the node force array."""
+    nw = ri[R_W]
+    om = ri[R_MINV]
+    if ti.static(stiff):
+        for k in range(4 * nw):  # clear the previous step's wheel DOFs
+            st[ri[R_FEXT] + ri[ri[R_PREV] + k]] = 0.0
+    for w in range(nw):
+        db = ri[R_CDOF] + (j * nw + w) * 4
+        cb = ri[R_CON] + (j * nw + w) * CONTACT_PER_WHEEL
+        f = st[ri[R_FORCE] + w]
+        for k in ti.static(range(4)):
+            d = ri[db + k]
+            load = -rf[cb + k] * f
+            if ti.static(stiff):
+                st[ri[R_FEXT] + d] = st[ri[R_FEXT] + d] + load
+                ri[ri[R_PREV] + 4 * w + k] = d
+            else:
+                st[ri[R_V] + d] = st[ri[R_V] + d] + kick * st[om + d] * load * scale
+    for k in range(ri[R_NSPR]):
+        d = ri[ri[R_SPDOF] + k]
+        load = -rf[ri[R_SPK] + k] * st[ri[R_U] + d]
+        if ti.static(stiff):
+            st[ri[R_FEXT] + d] = st[ri[R_FEXT] + d] + load
+        else:
+            st[ri[R_V] + d] = st[ri[R_V] + d] + kick * st[om + d] * load * scale
+
+
+@ti.func
+def node_update(ri: ti.template(), st: ti.template(), n, force, kick, damp, dt, stiff: ti.template()):
+    """Kick and drift of node n with element force sum ``force`` (6,) not yet applied
+    (boundary nodes; ``stiff``: interior nodes too); returns its max |u|."""
+    ou, ov, om = ri[R_U] + 6 * n, ri[R_V] + 6 * n, ri[R_MINV] + 6 * n
+    m = 0.0
+    for r in ti.static(range(6)):
+        f = -force[r]
+        if ti.static(stiff):
+            f += st[ri[R_FEXT] + 6 * n + r]
+        v = st[ov + r] * damp + kick * st[om + r] * f
+        st[ov + r] = v
+        x = st[ou + r] + dt * v
+        st[ou + r] = x
+        a = ti.abs(x)
+        if not (a < NOT_FINITE):
+            a = NOT_FINITE
+        m = ti.max(m, a)
+    return m
+
+
+@ti.func
+def element_pass(opi: ti.template(), kd: ti.template(), ri: ti.template(), st: ti.template(), c, kick, damp, dt,
+                 stiff: ti.template()):
+    """Chunk c: interior nodes' damping factor, every element's product into the
+    interior nodes (or slots), interior nodes' drift; returns max |u| of its nodes."""
+    row = opi[H_CHUNKS] + CHUNK_ROW * c
+    kind, e0, e1, n0, n1 = opi[row], opi[row + 1], opi[row + 2], opi[row + 3], opi[row + 4]
+    ou, ov, om, osl, oacc = ri[R_U], ri[R_V], ri[R_MINV], ri[R_SLOT], ri[R_ACC]
+    beta = 0.0
+    if ti.static(stiff):
+        beta = st[ri[R_BETA]]
+        for i in range(6 * n0, 6 * n1):
+            st[oacc + i] = 0.0
+    else:
+        if damp != 1.0:
+            for i in range(6 * n0, 6 * n1):
+                st[ov + i] = st[ov + i] * damp
+    if kind == SHELL:
+        kl, gl, cb, sb = opi[H_KLOC], opi[H_GEOM], opi[H_SCONN], opi[H_SSLOT]
+        for e in range(e0, e1):
+            nodes = ti.Vector([opi[cb + 4 * e + a] for a in ti.static(range(4))])
+            ue = ti.Vector.zero(ti.f64, 24)
+            for a in ti.static(range(4)):
+                for r in ti.static(range(6)):
+                    ue[6 * a + r] = st[ou + 6 * nodes[a] + r]
+                    if ti.static(stiff):
+                        ue[6 * a + r] += beta * st[ov + 6 * nodes[a] + r]
+            ye = shell_product(kd, kl + SHELL_COEFFS * e, gl + SHELL_GEOM * e, ue)
+            for a in ti.static(range(4)):
+                s = opi[sb + 4 * e + a]
+                if s < 0:  # (writes spelled out: += on an ndarray is an atomic add)
+                    for r in ti.static(range(6)):
+                        i = 6 * nodes[a] + r
+                        if ti.static(stiff):
+                            st[oacc + i] = st[oacc + i] + ye[6 * a + r]
+                        else:
+                            st[ov + i] = st[ov + i] - kick * st[om + i] * ye[6 * a + r]
+                else:
+                    for r in ti.static(range(6)):
+                        st[osl + 6 * s + r] = ye[6 * a + r]
+    else:
+        ll, cb, sb = opi[H_LKE], opi[H_LCONN], opi[H_LSLOT]
+        for e in range(e0, e1):
+            nodes = ti.Vector([opi[cb + 2 * e + a] for a in ti.static(range(2))])
+            ue = ti.Vector.zero(ti.f64, 12)
+            for a in ti.static(range(2)):
+                for r in ti.static(range(6)):
+                    ue[6 * a + r] = st[ou + 6 * nodes[a] + r]
+                    if ti.static(stiff):
+                        ue[6 * a + r] += beta * st[ov + 6 * nodes[a] + r]
+            ye = line_product(kd, ll + LINE_COEFFS * e, ue)
+            for a in ti.static(range(2)):
+                s = opi[sb + 2 * e + a]
+                if s < 0:
+                    for r in ti.static(range(6)):
+                        i = 6 * nodes[a] + r
+                        if ti.static(stiff):
+                            st[oacc + i] = st[oacc + i] + ye[6 * a + r]
+                        else:
+                            st[ov + i] = st[ov + i] - kick * st[om + i] * ye[6 * a + r]
+                else:
+                    for r in ti.static(range(6)):
+                        st[osl + 6 * s + r] = ye[6 * a + r]
+    m = 0.0
+    for n in range(n0, n1):
+        if ti.static(stiff):
+            acc = ti.Vector([st[oacc + 6 * n + r] for r in ti.static(range(6))])
+            m = ti.max(m, node_update(ri, st, n, acc, kick, damp, dt, stiff))
+        else:
+            for r in ti.static(range(6)):
+                x = st[ou + 6 * n + r] + dt * st[ov + 6 * n + r]
+                st[ou + 6 * n + r] = x
+                a = ti.abs(x)
+                if not (a < NOT_FINITE):
+                    a = NOT_FINITE
+                m = ti.max(m, a)
+    return m
+
+
+@ti.kernel
+def advance(
+    opi: ti.types.ndarray(dtype=ti.i32, ndim=1),
+    kd: ti.types.ndarray(ndim=1),
+    st: ti.types.ndarray(dtype=ti.f64, ndim=1),
+    ri: ti.types.ndarray(dtype=ti.i32, ndim=1),
+    rf: ti.types.ndarray(dtype=ti.f64, ndim=1),
+    substeps: ti.template(),
+    stiff: ti.template(),
+):
+    """Steps j = ri[R_J0] .. ri[R_J0] + ri[R_NSUB] - 1: records step j (and the
+    output accelerations of step j - 1), advances to j + 1."""
+    for s in ti.static(range(substeps)):
+        ti.loop_config(serialize=True)
+        for _ in range(1):
+            j = ri[R_J0] + s
+            nsub = ri[R_NSUB]
+            if s < nsub:
+                dt = rf[ri[R_DT]]
+                kick = dt
+                if j == 0:
+                    kick = 0.5 * dt
+                alpha = rf[ri[R_ALPHA]]
+                wheel_forces(ri, rf, st, j)
+                record(ri, rf, st, j)
+                vehicle_step(ri, rf, st, j, dt)
+                bridge_loads(ri, rf, st, j, kick, 1.0 / (1.0 - kick * alpha), stiff)
+        ti.loop_config(block_dim=1)
+        for c in range(ti.select(s < ri[R_NSUB], opi[H_NC], 0)):
+            j = ri[R_J0] + s
+            dt = rf[ri[R_DT]]
+            kick = dt
+            if j == 0:
+                kick = 0.5 * dt
+            damp = 1.0 - kick * rf[ri[R_ALPHA]]
+            m = element_pass(opi, kd, ri, st, c, kick, damp, dt, stiff)
+            st[ri[R_CMAX] + c] = ti.max(st[ri[R_CMAX] + c], m)
+        ti.loop_config(block_dim=1)
+        for bb in range(ti.select(s < ri[R_NSUB], ri[R_NBB], 0)):
+            j = ri[R_J0] + s
+            dt = rf[ri[R_DT]]
+            kick = dt
+            if j == 0:
+                kick = 0.5 * dt
+            damp = 1.0 - kick * rf[ri[R_ALPHA]]
+            osl = ri[R_SLOT]
+            m = 0.0
+            b1 = ti.min((bb + 1) * ri[R_BBS], opi[H_NB])
+            for b in range(bb * ri[R_BBS], b1):
+                n = opi[opi[H_BNODE] + b]
+                acc = ti.Vector.zero(ti.f64, 6)
+                for q in range(opi[opi[H_BPTR] + b], opi[opi[H_BPTR] + b + 1]):
+                    for r in ti.static(range(6)):
+                        acc[r] += st[osl + 6 * q + r]
+                m = ti.max(m, node_update(ri, st, n, acc, kick, damp, dt, stiff))
+            st[ri[R_BMAX] + bb] = ti.max(st[ri[R_BMAX] + bb], m)
+
+
+@ti.kernel
+def finish(ri: ti.types.ndarray(dtype=ti.i32, ndim=1), rf: ti.types.ndarray(dtype=ti.f64, ndim=1),
+           st: ti.types.ndarray(dtype=ti.f64, ndim=1)):
+    """After the extra advance of step N: the output accelerations of step N."""
+    for _ in range(1):
+        output_accelerations(ri, rf, st, ri[R_N] + 1)
