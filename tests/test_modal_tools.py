@@ -87,6 +87,7 @@ def test_observed_order_and_richardson_are_exact_for_a_power_law():
     p, f_inf = observed_order(f(0.5), f(0.25), f(0.125), 2.0)
     assert p == pytest.approx(2.0, abs=1e-12) and f_inf == pytest.approx(4.8, abs=1e-12)
     assert np.isnan(observed_order(4.9, 4.8, 4.85, 2.0)[0])           # oscillating: no order
+    assert np.isnan(observed_order(4.80, 4.81, 4.83, 2.0)[1])         # differences growing: no limit
 
 
 def test_cli_modes_prints_table_writes_vtu_with_unit_shapes_and_png(tmp_path, capsys):
@@ -130,3 +131,17 @@ def test_cli_convergence_writes_table_and_plot(tmp_path, capsys):
 def test_cli_bad_input_exits_2_naming_the_value(argv, text, capsys):
     assert main(argv) == 2
     assert text in capsys.readouterr().err
+
+
+def test_coarsest_converged_mesh_is_the_first_within_tolerance_of_the_richardson_limit():
+    from tivbi.convergence import ResponseConvergence, coarsest_converged
+
+    h = np.array([1.0, 0.5, 0.25, 0.125])
+    mu = 0.10 + 0.02 * h**2  # limit 0.10, order 2
+    defl = 2.8e-3 * (1 - 0.05 * h**2)
+    values = np.c_[mu, defl]
+    conv = ResponseConvergence(h, np.arange(4), np.zeros(4), np.zeros(4), ("impact_factor", "max_dynamic_deflection_m"),
+                               values, np.array([2.0, 2.0]), np.array([0.10, 2.8e-3]))
+    # h = 1: +20 % and -5 %; h = 0.5: +5 %; h = 0.25: +1.25 % and -0.3 %
+    assert coarsest_converged(conv, tol=0.02) == 0.25
+    assert coarsest_converged(conv, tol=0.06) == 0.5

@@ -48,8 +48,9 @@ COMMANDS: dict = {
         "tivbi.modal.command", "add_modes_arguments", "run_modes",
     ),
     "convergence": (
-        "mesh convergence of a preset bridge's frequencies: table (CSV, Markdown), order, Richardson, plot",
-        "tivbi.modal.command", "add_convergence_arguments", "run_convergence",
+        "mesh convergence of a preset bridge's frequencies, or (--response) of a case's impact factor, "
+        "deflections and stresses: table, observed order, Richardson limit, converged mesh",
+        "tivbi.commands", "add_convergence_arguments", "convergence",
     ),
     "roughness": (
         "plot left/right road roughness profiles for ISO 8608 grades (like the paper's Fig. 3)",

@@ -197,3 +197,49 @@ def presets(args) -> int:
                         ("studies", study_names())):
         print(f"{kind}: {', '.join(names)}")
     return 0
+
+
+def add_convergence_arguments(p) -> None:
+    from tivbi.modal.command import add_convergence_arguments as frequency_arguments
+
+    frequency_arguments(p)
+    p.add_argument("--response", action="store_true",
+                   help="the coupled response of a case (--preset, default paper) instead of the frequencies")
+    p.add_argument("--preset", default="paper", help="with --response: the case preset (default paper)")
+    p.add_argument("--method", help="with --response: modal, implicit or explicit (default the case's)")
+    p.add_argument("--set", action="append", default=[], metavar="FIELD=VALUE",
+                   help="with --response: any case field (repeatable; value as TOML)")
+    p.add_argument("--tolerance", type=float, default=0.02,
+                   help="with --response: relative tolerance of the converged-mesh rule (default 0.02)")
+
+
+def convergence(args) -> int:
+    """`tivbi convergence`: frequencies (default) or, with --response, the coupled response."""
+    from tivbi.modal.command import run_convergence as frequency_convergence
+
+    if not args.response:
+        return frequency_convergence(args)
+    import json
+
+    from tivbi import validate
+    from tivbi.convergence import RULE_FIELDS, coarsest_converged, response_convergence
+    from tivbi.presets.cases import case as preset_case
+
+    tol = validate.number("--tolerance", args.tolerance, minimum=0.0, strict=True, maximum=0.5)
+    base = preset_case(args.preset).replace({"bridge.variant": args.variant, **_parse_sets(args.set)})
+    out = Path(args.out)
+    check_out = validate.writable_folder("--out", out)
+    conv = response_convergence(base, args.sizes, args.method)
+    h = coarsest_converged(conv, RULE_FIELDS, tol)
+    check_out.mkdir(parents=True, exist_ok=True)
+    text = conv.markdown() + (f"\ncoarsest mesh with {', '.join(RULE_FIELDS)} within {100 * tol:g} % of the "
+                              f"reference (Richardson limit, else the finest mesh): h = {h:g} m\n")
+    (out / "response_convergence.md").write_text(text)
+    (out / "response_convergence.json").write_text(json.dumps({
+        "case": base.to_dict(), "sizes_m": conv.sizes_m.tolist(), "dof": conv.dof.tolist(),
+        "seconds": conv.seconds.tolist(), "peak_rss_gib": conv.peak_rss_gib.tolist(), "fields": conv.fields,
+        "values": conv.values.tolist(), "order": conv.order.tolist(), "richardson": conv.richardson.tolist(),
+        "converged_h_m": h, "tolerance": tol}, indent=1, default=float))
+    print(text)
+    print(f"wrote {out / 'response_convergence.md'}, response_convergence.json")
+    return 0

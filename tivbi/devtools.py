@@ -18,7 +18,7 @@ LAYERS: tuple[tuple[str, ...], ...] = (
     ("vbi",),
     ("io",),
     ("pipeline",),
-    ("study",),
+    ("study", "convergence"),
     ("commands", "cli", "__main__", "devtools"),
 )
 

@@ -8,6 +8,8 @@ import numbers
 import os
 from pathlib import Path
 
+import numpy as np
+
 from tivbi.errors import InputError
 
 
@@ -41,6 +43,20 @@ def number(field: str, value, *, minimum=None, maximum=None, strict: bool = Fals
             what += " (or left out)"
         raise InputError(f"{_where(field, origin)} = {value!r}: must be {what}")
     return int(value) if integer else float(value)
+
+
+def history(field: str, value, min_samples: int = 2):
+    """``value`` as a 1-D float array of at least ``min_samples`` finite samples."""
+    try:
+        a = np.asarray(value, dtype=float)
+    except (TypeError, ValueError):
+        raise InputError(f"{field} = {value!r}: must be a 1-D array of numbers") from None
+    if a.ndim != 1 or a.size < min_samples:
+        raise InputError(f"{field}: shape {a.shape}; must be 1-D with at least {min_samples} samples")
+    if not np.all(np.isfinite(a)):
+        i = int(np.flatnonzero(~np.isfinite(a))[0])
+        raise InputError(f"{field}[{i}] = {float(a[i])!r}: all samples must be finite")
+    return a
 
 
 def choice(field: str, value, accepted, *, fold_case: bool = False, origin: str | None = None) -> str:

@@ -368,6 +368,51 @@ class ChunkedStiffness:
         return _linear_operator(self)
 
 
+def prepared_launch(kernel, *args):
+    """A no-argument callable that launches Taichi ``kernel`` with ``args`` (NumPy
+    arrays for its ndarray parameters, Python values for its template parameters).
+
+    Taichi's ordinary call converts every argument on every launch (about 13 us
+    per ndarray here); for a kernel launched once per time step with the same
+    arrays that is most of the step on small models. This prepares the launch
+    context once and reuses it (Taichi's internal launch API, checked against
+    1.7); where that API is missing it falls back to the ordinary call. The arrays
+    must stay alive and must not be reallocated while the callable is used."""
+    backend.ensure()
+    kernel(*args)  # compiles (offline cache) and checks the arguments
+
+    def plain():
+        kernel(*args)
+
+    try:
+        from taichi.lang import impl
+
+        primal = kernel._primal
+        key = primal.ensure_compiled(*args)
+        t_kernel = primal.compiled_kernels[key]
+        ctx = t_kernel.make_launch_context()
+        slot = 0
+        for a, meta in zip(args, primal.arguments):
+            if isinstance(meta.annotation, ti.template):
+                continue
+            if not (isinstance(a, np.ndarray) and a.flags.c_contiguous):
+                return plain
+            ctx.set_arg_external_array_with_shape((slot,), int(a.ctypes.data), a.nbytes, a.shape, 0)
+            slot += 1
+        prog = impl.get_runtime().prog
+        data = prog.compile_kernel(prog.config(), prog.get_device_caps(), t_kernel)
+    except Exception:  # noqa: BLE001 - any change of Taichi's internals: ordinary launches
+        return plain
+    if backend.arch() != "cpu":
+        return plain  # device arrays need Taichi's copies around each launch
+
+    def fast():
+        prog.launch_kernel(data, ctx)
+
+    fast._keep = (args, ctx, data)
+    return fast
+
+
 def _threads() -> int:
     import os
 

@@ -129,7 +129,9 @@ def partition(n_nodes: int, connectivities, chunk: int | None = None, renumber: 
     (ne_k, nen_k) user node ids). ``renumber=False`` keeps the user's node and
     element order (chunks and interior/boundary classification still apply), to
     measure what the renumbering buys."""
-    conns = [np.asarray(c, dtype=np.int64).reshape(len(c), -1) for c in connectivities]
+    conns = [np.asarray(c, dtype=np.int64) for c in connectivities]
+    if any(c.ndim != 2 for c in conns):
+        raise ValueError("partition: connectivities must be (ne, nen) arrays")
     if renumber:
         rcm = rcm_order(n_nodes, conns)
     else:
@@ -201,12 +203,10 @@ def partition(n_nodes: int, connectivities, chunk: int | None = None, renumber: 
     slot_of_corner[srt] = np.arange(len(allb))
     slot_ptr = np.searchsorted(allb[srt], np.arange(len(boundary) + 1)).astype(np.int64)
     slots = []
-    pos = 0
     for k, ci in enumerate(new_conn):
         s = np.full(ci.size, -1, dtype=np.int64)
         mine = allref[:, 0] == k
         s[allref[mine, 1]] = slot_of_corner[mine]
         slots.append(s.reshape(ci.shape))
-        pos += mine.sum()
     return Partition(order, rank, tuple(element_order), chunks, tuple(new_conn), tuple(slots),
                      boundary, slot_ptr)

@@ -106,6 +106,18 @@ def _mkl():
             local = lib.MKL_Set_Num_Threads_Local
             local.argtypes, local.restype = [ctypes.c_int], ctypes.c_int
             _MKL["lib"] = (fn, lib)
+            # MKL's OpenMP threads spin 200 ms after each call by default and then
+            # fight NumPy's BLAS threads in the dense work between solves (block
+            # Lanczos, time stepping): 2-4 x slower on 2 cores. Sleep at once instead,
+            # unless the user chose otherwise.
+            if "KMP_BLOCKTIME" not in os.environ:
+                os.environ["KMP_BLOCKTIME"] = "0"
+                try:
+                    omp = ctypes.CDLL(os.path.join(os.path.dirname(lib._name), "libiomp5.so"))
+                    omp.kmp_set_blocktime.argtypes = [ctypes.c_int]
+                    _MKL["blocktime"] = omp.kmp_set_blocktime
+                except (OSError, AttributeError):
+                    pass
         except Exception:  # no pypardiso, no MKL (aarch64), an old MKL: not offered
             pass
     return _MKL["lib"]
@@ -213,6 +225,8 @@ class PardisoFactor:
         err = ctypes.c_int32(0)
         threads = _threads()
         prev = self._lib.MKL_Set_Num_Threads_Local(threads) if threads else None
+        if "blocktime" in _MKL:  # per calling thread: set it where the solves are called
+            _MKL["blocktime"](0)
         try:
             self._fn(self._pt.ctypes.data, i32(1), i32(1), i32(self.MTYPE), i32(phase), i32(self.n),
                      self._a.ctypes.data, self._ia.ctypes.data, self._ja.ctypes.data, self._perm.ctypes.data,

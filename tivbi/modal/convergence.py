@@ -79,11 +79,14 @@ class Convergence:
 
 
 def observed_order(f_coarse: float, f_mid: float, f_fine: float, ratio: float) -> tuple[float, float]:
-    """(p, Richardson f_inf) from three solutions at sizes r^2 h, r h, h."""
+    """(p, Richardson f_inf) from three solutions at sizes r^2 h, r h, h; NaN for both
+    when the differences change sign or grow (p <= 0: not converging)."""
     d1, d2 = f_coarse - f_mid, f_mid - f_fine
     if not (np.isfinite(d1) and np.isfinite(d2)) or d1 * d2 <= 0 or d2 == 0:
         return math.nan, math.nan
     p = math.log(d1 / d2) / math.log(ratio)
+    if p <= 0.0:
+        return math.nan, math.nan
     return p, f_fine + (f_fine - f_mid) / (ratio ** p - 1.0)
 
 

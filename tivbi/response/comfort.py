@@ -71,7 +71,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from tivbi.errors import InputError
-from tivbi.validate import choice, number
+from tivbi.validate import choice, history, number
 
 WEIGHTINGS = ("Wk", "Wd", "Wc")
 METHODS = ("fft", "bilinear")
@@ -198,7 +198,7 @@ def weighted_acceleration(a_m_s2, dt_s: float, weighting: str = "Wk", *, method:
     ``method`` ``"fft"`` (analogue response applied in the frequency domain)
     or ``"bilinear"`` (causal IIR filter); see the module doc.
     """
-    a = _history("a_m_s2", a_m_s2)
+    a = history("a_m_s2", a_m_s2)
     dt = _dt(dt_s)
     name = _weighting(weighting)
     how = choice("method", method, METHODS, fold_case=True)
@@ -305,7 +305,7 @@ def _analogue_sections(p: WeightingParameters):
 def _weighted(a_m_s2, dt_s, weighting, method) -> np.ndarray:
     if weighting is None:
         _dt(dt_s)
-        return _history("a_m_s2", a_m_s2)
+        return history("a_m_s2", a_m_s2)
     return weighted_acceleration(a_m_s2, dt_s, weighting, method=method)
 
 
@@ -327,16 +327,3 @@ def _dt(dt_s) -> float:
 def _tau(tau_s, dt_s) -> int:
     tau = number("tau_s", tau_s, minimum=0.0, strict=True, unit="s")
     return max(1, round(tau / _dt(dt_s)))
-
-
-def _history(name: str, value) -> np.ndarray:
-    try:
-        a = np.asarray(value, dtype=float)
-    except (TypeError, ValueError):
-        raise InputError(f"{name} = {value!r}: must be a 1-D array of numbers") from None
-    if a.ndim != 1 or a.size < 2:
-        raise InputError(f"{name}: shape {a.shape}; must be 1-D with at least 2 samples")
-    if not np.all(np.isfinite(a)):
-        i = int(np.flatnonzero(~np.isfinite(a))[0])
-        raise InputError(f"{name}[{i}] = {float(a[i])!r}: all samples must be finite")
-    return a

@@ -56,7 +56,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from tivbi.errors import InputError
-from tivbi.validate import choice, number
+from tivbi.validate import choice, history, number
 
 #: Detail categories (Delta_sigma_C in MPa) of EN 1993-1-9:2005 Tables 8.1-8.10 and Fig. 7.1.
 DETAIL_CATEGORIES_MPA = (160, 140, 125, 112, 100, 90, 80, 71, 63, 56, 50, 45, 40, 36)
@@ -217,7 +217,7 @@ def rainflow_cycles(stress_pa) -> Cycles:
     except ImportError as exc:
         raise ModuleNotFoundError("rainflow_cycles needs the 'rainflow' package (ASTM E1049-85 rainflow counting): "
                                   "pip install 'rainflow>=3.2'", name="rainflow") from exc
-    stress = _history("stress_pa", stress_pa)
+    stress = history("stress_pa", stress_pa)
     rows = [(rng, mean, count) for rng, mean, count, _, _ in rainflow.extract_cycles(stress) if rng > 0.0]
     if not rows:
         return Cycles(np.empty(0), np.empty(0), np.empty(0))
@@ -315,16 +315,3 @@ def _category(category) -> DetailCategory:
 
 def _factors(gamma_ff, gamma_mf) -> tuple[float, float]:
     return (number("gamma_ff", gamma_ff, minimum=1.0), number("gamma_mf", gamma_mf, minimum=1.0))
-
-
-def _history(name: str, value) -> np.ndarray:
-    try:
-        a = np.asarray(value, dtype=float)
-    except (TypeError, ValueError):
-        raise InputError(f"{name} = {value!r}: must be a 1-D array of numbers") from None
-    if a.ndim != 1 or a.size < 2:
-        raise InputError(f"{name}: shape {a.shape}; must be 1-D with at least 2 samples")
-    if not np.all(np.isfinite(a)):
-        i = int(np.flatnonzero(~np.isfinite(a))[0])
-        raise InputError(f"{name}[{i}] = {float(a[i])!r}: all samples must be finite")
-    return a

@@ -42,6 +42,7 @@ the padding; compare with ``"definition"``.
 """
 from __future__ import annotations
 
+from tivbi import validate
 from tivbi.errors import InputError
 
 import math
@@ -294,19 +295,8 @@ def _sinusoid_continuation(x: np.ndarray, npad: int, omega: float) -> np.ndarray
 
 
 def _check_signals(t, dynamic_m, static_m):
-    arrays = []
-    for name, value in (("t", t), ("dynamic_m", dynamic_m), ("static_m", static_m)):
-        try:
-            a = np.asarray(value, dtype=float)
-        except (TypeError, ValueError):
-            raise InputError(f"{name} = {value!r}: must be a 1-D array of numbers") from None
-        if a.ndim != 1 or a.size < 3:
-            raise InputError(f"{name}: shape {a.shape}; must be 1-D with at least 3 samples")
-        if not np.all(np.isfinite(a)):
-            i = int(np.flatnonzero(~np.isfinite(a))[0])
-            raise InputError(f"{name}[{i}] = {float(a[i])!r}: all samples must be finite")
-        arrays.append(a)
-    t, dynamic, static = arrays
+    t, dynamic, static = (validate.history(name, value, min_samples=3)
+                          for name, value in (("t", t), ("dynamic_m", dynamic_m), ("static_m", static_m)))
     for name, a in (("dynamic_m", dynamic), ("static_m", static)):
         if a.shape != t.shape:
             raise InputError(f"{name}: shape {a.shape}; must match t's shape {t.shape}")

@@ -27,14 +27,12 @@ import numpy as np
 from tivbi import backend
 from tivbi.errors import ExplicitInstabilityError, InputError
 from tivbi.fem import FreeSystem
-from tivbi.fem.operator import ChunkedStiffness, chunked_stiffness
+from tivbi.fem.operator import ChunkedStiffness, chunked_stiffness, prepared_launch
 from tivbi.vbi import explicit_kernels as xk
 from tivbi.vbi.contact import ContactHistory
 from tivbi.vbi.deck import DeckPoints
 from tivbi.vbi.newmark import Histories
 
-#: steps per kernel launch (unrolled in the kernel; 1 where on_step needs every state)
-SUBSTEPS = 8
 #: steps between blow-up checks (the kernel keeps max |u| of every step)
 CHECK_EVERY = 50
 #: boundary nodes per block of the kernel's boundary pass
@@ -46,6 +44,107 @@ def stable_step_s(system: FreeSystem, safety: float = 0.8) -> float:
     return safety * 2.0 / system.max_frequency_rad_s()
 
 
+@dataclass(frozen=True)
+class PartStep:
+    """The element-by-element stable step of one part (tag): 2 / omega_e,max of its
+    most limiting element, which element (index in its set, user numbering) and where."""
+
+    part: str
+    kind: str
+    n_elements: int
+    stable_dt_s: float
+    element: int
+    centre_m: tuple
+
+
+@dataclass(frozen=True)
+class StableStepReport:
+    """What limits the explicit step of a model (see :func:`stable_step_report`).
+
+    global_dt_s: 2 / omega_max of the assembled lumped-mass system (power iteration);
+    parts: the element-by-element bound 2 / omega_e,max per part, most limiting first.
+    By Irons' theorem omega_max <= max_e omega_e, so every part's step is <= the
+    global one; the element bound is what each part would allow on its own."""
+
+    global_dt_s: float
+    parts: tuple
+
+    @property
+    def limiting(self) -> PartStep:
+        return self.parts[0]
+
+    def table(self) -> str:
+        lines = [f"global stable step 2/omega_max = {self.global_dt_s:.4e} s (power iteration, lumped mass)",
+                 "| part | kind | elements | element bound 2/omega_e (s) | limiting element | at (m) |",
+                 "|---|---|---:|---:|---:|---|"]
+        for p in self.parts:
+            at = ", ".join(f"{c:.3f}" for c in p.centre_m)
+            lines.append(f"| {p.part} | {p.kind} | {p.n_elements} | {p.stable_dt_s:.4e} | {p.element} | ({at}) |")
+        return "\n".join(lines)
+
+
+def element_omega_max(ke: np.ndarray, m_diag: np.ndarray) -> np.ndarray:
+    """Largest omega_e (rad/s) of each element's K_e phi = omega^2 M_e phi, M_e the
+    element's lumped (diagonal) mass (ne, nd); DOFs without mass (fixed, or truss
+    rotations) are left out."""
+    inv = np.where(m_diag > 0, 1.0 / np.sqrt(np.where(m_diag > 0, m_diag, 1.0)), 0.0)
+    a = ke * inv[:, :, None] * inv[:, None, :]
+    a = 0.5 * (a + np.swapaxes(a, 1, 2))
+    lam = np.linalg.eigvalsh(a)[:, -1]
+    return np.sqrt(np.maximum(lam, 0.0))
+
+
+def stable_step_report(system: FreeSystem, chunk: int = 8192) -> StableStepReport:
+    """The stable step per part (shell tags, beams, trusses) from element-by-element
+    estimates 2 / omega_e,max (element lumped mass, the model's supports applied),
+    and the global one from power iteration."""
+    from tivbi.fem import shell_kernels
+
+    model = system.model
+    free = system.free_mask()
+    parts = []
+    shells = model.shells
+    if len(shells):
+        kloc, geom = model._shell_data("K")
+        mq, dens = model._shell_data("ML")
+        conn = shells.connectivity
+        omega = np.zeros(len(shells))
+        backend.ensure()
+        for e0 in range(0, len(shells), chunk):
+            e1 = min(e0 + chunk, len(shells))
+            ke = np.zeros((e1 - e0, 24, 24))
+            shell_kernels.shell_expand(np.ascontiguousarray(kloc[e0:e1]), np.ascontiguousarray(geom[e0:e1]), ke)
+            diag = np.einsum("eaa->ea", mq[e0:e1])
+            m = (diag[:, :, None] * np.repeat(dens[e0:e1], 3, axis=1)[:, None, :]).reshape(e1 - e0, 24)
+            m = m * free[conn[e0:e1]].reshape(e1 - e0, 24)
+            omega[e0:e1] = element_omega_max(ke, m)
+        parts += _part_steps(model, shells, omega, "shell")
+    conn_l = model._line_data()[0]
+    if len(conn_l):
+        ke = model._line_matrices("K")
+        me = np.einsum("eii->ei", model._line_matrices("ML")) * free[conn_l].reshape(len(conn_l), 12)
+        omega = element_omega_max(ke, me)
+        nb = len(model.beams)
+        if nb:
+            parts += _part_steps(model, model.beams, omega[:nb], "beam")
+        if len(model.trusses):
+            parts += _part_steps(model, model.trusses, omega[nb:], "truss")
+    parts.sort(key=lambda p: p.stable_dt_s)
+    return StableStepReport(stable_step_s(system, safety=1.0), tuple(parts))
+
+
+def _part_steps(model, es, omega, kind) -> list:
+    tags = np.asarray(es.tags, dtype=object)
+    out = []
+    for tag in dict.fromkeys(es.tags):
+        sel = np.flatnonzero(tags == tag)
+        k = sel[np.argmax(omega[sel])]
+        dt = 2.0 / omega[k] if omega[k] > 0 else np.inf
+        centre = tuple(float(c) for c in model.nodes[es.connectivity[k]].mean(axis=0))
+        out.append(PartStep(str(tag), kind, len(sel), float(dt), int(k), centre))
+    return out
+
+
 @dataclass(frozen=True, eq=False)
 class ExplicitBridge:
     """The bridge for :func:`integrate`: its free-DOF system, the output points,
@@ -53,10 +152,10 @@ class ExplicitBridge:
     :func:`stable_step_s` with safety 1).
 
     ``state_every``: ``on_step(j, u)`` is called after every step; u is the node
-    displacement array (n, 6) at steps that are multiples of ``state_every`` and at
-    the last step, None at the others (0: only the last). The default (1) hands
-    every state over, which costs a kernel launch and a copy per step; give the
-    snapshot interval to run ``substeps`` steps per launch.
+    displacement array (n, 6) (user numbering) at steps that are multiples of
+    ``state_every`` and at the last step, None at the others (0: only the last).
+    The default (1) hands every state over, which costs a renumbering copy per
+    step; give the snapshot interval instead.
     ``renumber``: work in reverse Cuthill-McKee order (outputs unchanged).
     ``precision``: "f64", or "f32" element coefficients (see benchmarks/results/explicit.md)."""
 
@@ -65,11 +164,10 @@ class ExplicitBridge:
     rayleigh: tuple[float, float] = (0.0, 0.0)
     stable_dt_s: float | None = None
     state_every: int = 1
-    substeps: int = SUBSTEPS
     renumber: bool = True
     precision: str = "f64"
 
-    def full_field(self, u: np.ndarray) -> np.ndarray:
+    def full_field(self, u: np.ndarray, forces=None, step=None) -> np.ndarray:
         if u is None:
             raise InputError("explicit: this step's state was not kept (ExplicitBridge.state_every)")
         return u.copy()
@@ -152,9 +250,12 @@ class _Run:
         self.n, self.n_out, self.n_v, self.n_w, self.hw = n, n_out, n_v, n_w, hw
         self.n_steps = n_steps
 
-    def launch(self, op: ChunkedStiffness, j0: int, n_sub: int, substeps: int) -> None:
-        self.ri[xk.R_J0], self.ri[xk.R_NSUB] = j0, n_sub
-        xk.advance(op.opi, op.kd, self.st, self.ri, self.rf, substeps, self.stiff)
+    def launcher(self, op: ChunkedStiffness):
+        """One step per call of the returned function, at step self.ri[R_J0]."""
+        self.ri[xk.R_NSUB] = 0  # the compiling launch does nothing
+        launch = prepared_launch(xk.advance, op.opi, op.kd, self.st, self.ri, self.rf, 1, self.stiff)
+        self.ri[xk.R_NSUB] = 1
+        return launch
 
     def peak_and_reset(self) -> float:
         a = self.st[self.so["CMAX"]:self.so["CMAX"] + self.n_chunks]
@@ -209,33 +310,27 @@ def integrate(bridge: ExplicitBridge, contact: ContactHistory, separation: bool 
     run = _Run(bridge, contact, op)
     n_steps = contact.n_steps
     every = bridge.state_every
-    if on_step is not None and every is not None and every < 0:
-        raise InputError(f"ExplicitBridge.state_every = {every}: must be >= 0")
-    per_launch = max(int(bridge.substeps), 1)
-    if on_step is not None and every == 1:
-        per_launch = 1  # every state is handed over
-    scale, since_check, j = 0.0, 0, 0
-    while j < n_steps:
-        n_sub = min(per_launch, n_steps - j)
-        if on_step is not None and every:
-            n_sub = min(n_sub, every - j % every)  # end launches on the states on_step needs
-        run.launch(op, j, n_sub, per_launch)
-        j += n_sub
-        since_check += n_sub
-        if since_check >= CHECK_EVERY or j == n_steps:
-            since_check = 0
+    if every is None or every < 0:
+        raise InputError(f"ExplicitBridge.state_every = {every!r}: must be an integer >= 0")
+    ri = run.ri
+    step = run.launcher(op)
+    scale = 0.0
+    for j in range(n_steps):
+        ri[xk.R_J0] = j
+        step()
+        if (j + 1) % CHECK_EVERY == 0 or j + 1 == n_steps:
             peak = run.peak_and_reset()
             if not np.isfinite(peak) or peak >= xk.NOT_FINITE or (scale > 0 and peak > 1e4 * scale) or peak > 1e3:
                 raise ExplicitInstabilityError(
-                    f"explicit: solution blew up by t = {contact.t_s[j]:.4f} s (max |u| = {peak:.3e}) "
+                    f"explicit: solution blew up by t = {contact.t_s[j + 1]:.4f} s (max |u| = {peak:.3e}) "
                     f"with dt = {dt:.3e} s; the stable step estimate is {stable:.3e} s"
                 )
             scale = max(scale, peak)
         if on_step is not None:
-            for k in range(j - n_sub + 1, j + 1):
-                keep = k == n_steps or (every and k % every == 0)
-                on_step(k, op.partition.to_user(run.u_internal()) if keep and k == j else None)
+            keep = j + 1 == n_steps or (every and (j + 1) % every == 0)
+            on_step(j + 1, op.partition.to_user(run.u_internal()) if keep else None)
     # the records of the last step; its accelerations need one more (unrecorded) advance
-    run.launch(op, n_steps, 1, per_launch)
+    ri[xk.R_J0] = n_steps
+    step()
     xk.finish(run.ri, run.rf, run.st)
     return run.histories()

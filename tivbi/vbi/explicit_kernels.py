@@ -200,15 +200,13 @@ def node_update(ri: ti.template(), st: ti.template(), n, force, kick, damp, dt, 
 
 @ti.func
 def element_pass(opi: ti.template(), kd: ti.template(), ri: ti.template(), st: ti.template(), c, kick, damp, dt,
-                 stiff: ti.template()):
+                 beta, stiff: ti.template()):
     """Chunk c: interior nodes' damping factor, every element's product into the
     interior nodes (or slots), interior nodes' drift; returns max |u| of its nodes."""
     row = opi[H_CHUNKS] + CHUNK_ROW * c
     kind, e0, e1, n0, n1 = opi[row], opi[row + 1], opi[row + 2], opi[row + 3], opi[row + 4]
     ou, ov, om, osl, oacc = ri[R_U], ri[R_V], ri[R_MINV], ri[R_SLOT], ri[R_ACC]
-    beta = 0.0
     if ti.static(stiff):
-        beta = st[ri[R_BETA]]
         for i in range(6 * n0, 6 * n1):
             st[oacc + i] = 0.0
     else:
@@ -312,7 +310,7 @@ def advance(
             if j == 0:
                 kick = 0.5 * dt
             damp = 1.0 - kick * rf[ri[R_ALPHA]]
-            m = element_pass(opi, kd, ri, st, c, kick, damp, dt, stiff)
+            m = element_pass(opi, kd, ri, st, c, kick, damp, dt, rf[ri[R_BETA]], stiff)
             st[ri[R_CMAX] + c] = ti.max(st[ri[R_CMAX] + c], m)
         ti.loop_config(block_dim=1)
         for bb in range(ti.select(s < ri[R_NSUB], ri[R_NBB], 0)):

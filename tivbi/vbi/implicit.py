@@ -95,5 +95,5 @@ class ImplicitBridge:
     def output_accelerations(self, udd):
         return self.outputs(udd, None, 0)
 
-    def full_field(self, u):
+    def full_field(self, u, forces=None, step=None):
         return self._system.expand(u)

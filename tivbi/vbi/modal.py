@@ -58,6 +58,7 @@ class ModalBridge:
         self.n_outputs = len(self._out)
         self._wheels, self._outputs = wheels, outputs
         self._shapes = np.asarray(shapes)
+        self._system = system
         self._r = None
         if system is not None:
             dofs, inverse = np.unique(np.concatenate([wheels.dofs.ravel(), outputs.dofs.ravel()]),
@@ -109,5 +110,15 @@ class ModalBridge:
     def output_accelerations(self, qdd):
         return self._out @ qdd
 
-    def full_field(self, q):
-        return np.tensordot(q, self._shapes, axes=1)
+    def full_field(self, q, forces, step: int):
+        """Modal part plus, with the static correction, the quasi-static response of
+        the truncated modes to the tyre forces: (K^-1 - Phi Omega^-2 Phi^T) f, one solve."""
+        u = np.tensordot(q, self._shapes, axes=1)
+        if self._system is None:
+            return u
+        f = np.zeros(self._shapes.shape[1] * 6)
+        np.add.at(f, self._wheels.dofs[step].ravel(), -(self._wheels.weights[step] * forces[:, None]).ravel())
+        flat = self._shapes.reshape(len(self.omega), -1)
+        residual = self._system.expand(self._system.solve(f[self._system.free])) - np.tensordot(
+            (flat @ f) / self.omega**2, self._shapes, axes=1)
+        return u + residual

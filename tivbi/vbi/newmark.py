@@ -113,8 +113,9 @@ class NewmarkBridge(Protocol):
     def output_accelerations(self, udd) -> np.ndarray:
         """Upward deck acceleration at the output points (m/s^2) of bridge accelerations udd."""
 
-    def full_field(self, u) -> np.ndarray:
-        """Node displacements (n_nodes, 6) of bridge state u (m, rad)."""
+    def full_field(self, u, forces, step: int) -> np.ndarray:
+        """Node displacements (n_nodes, 6) of bridge state u (m, rad) with tyre forces
+        ``forces`` (W,) at ``step`` (the modal method adds its static correction)."""
 
 
 def integrate(bridge: NewmarkBridge, contact: ContactHistory, separation: bool = False,

@@ -311,16 +311,18 @@ def simulate(case: Case, bridge: DeckBridge, method: str | None = None) -> Resul
     else:
         solver = explicit.ExplicitBridge(system, outputs, rayleigh, explicit.stable_step_s(system, safety=1.0))
     integrate = explicit.integrate if method == "explicit" else newmark.integrate
-    snapshots = []
+    states = []
     every = case.output.snapshot_every
     with progress.bar(n_steps, f"{method} time steps ({n_steps} of {dt:.3g} s)") as bar:
 
         def on_step(j, u):
             bar.update(1)
             if every and j % every == 0:
-                snapshots.append((float(t[j]), solver.full_field(u)))
+                states.append((j, u.copy()))
 
         hist = integrate(solver, contact, an.separation, on_step)
+    with progress.phase(f"{len(states)} full-field snapshots"):
+        snapshots = [(float(t[j]), solver.full_field(u, hist.force_n[j], j)) for j, u in states]
     with progress.phase(f"static influence surfaces of {len(outputs.weights)} output row(s)"):
         static = _static_history(system, outputs, contact)
     return Result(
