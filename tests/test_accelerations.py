@@ -34,7 +34,7 @@ def test_midspan_acceleration_of_a_moving_force_matches_fryba_three_mode_series_
 
 
 def test_vehicle_heave_acceleration_agrees_between_modal_implicit_and_explicit_within_1pc():
-    c = case("validation-halfcar", fields={"bridge.element_m": 0.5})
+    c = case("validation-halfcar", fields={"bridge.element_m": 2.0})
     runs = {m: simulate_case(c, m) for m in ("modal", "implicit", "explicit")}
     rms = {m: float(np.sqrt(np.mean(r.vehicle_accelerations[:, 0] ** 2))) for m, r in runs.items()}
     peak = {m: float(np.abs(r.vehicle_accelerations[:, 0]).max()) for m, r in runs.items()}

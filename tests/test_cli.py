@@ -1,5 +1,6 @@
 """The tivbi command: a run end to end, and bad input exiting with status 2."""
 import json
+import re
 import subprocess
 import sys
 
@@ -64,3 +65,11 @@ def test_presets_lists_every_kind(capsys):
     out = capsys.readouterr().out
     for name in ("paper", "validation-halfcar", "truck-3d-table4", "paper-table6", "smoke"):
         assert name in out
+
+
+def test_every_long_phase_prints_a_line_with_its_elapsed_time(tmp_path, capsys):
+    assert main(["run", "--preset", "validation-halfcar", "--set", "bridge.element_m=1.0", "--frames", "2",
+                 "--out", str(tmp_path / "r")]) == 0
+    err = capsys.readouterr().err
+    for phase in ("assembling K", "lowest modes", "factorising K", "static influence surfaces", "full-field snapshots"):
+        assert re.search(rf"tivbi: +[^\n]*{phase}[^\n]*: \d+\.\d s", err), phase

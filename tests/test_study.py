@@ -38,6 +38,9 @@ def test_process_and_dask_executors_give_bit_identical_summary_to_serial(serial_
     _, serial = serial_summary
     path = run_study(load_study("smoke"), tmp_path, executor=executor, workers=2, progress=False)
     assert path.read_bytes() == serial
+    # the bridge's modes and influence surfaces were computed once, before the workers, and shared
+    stores = list((tmp_path / "bridges").iterdir())
+    assert len(stores) == 1 and sorted({p.name.split("-")[0] for p in stores[0].iterdir()}) == ["modes", "static"]
 
 
 def test_killed_study_resumes_without_recomputing_and_matches_uninterrupted(serial_summary, tmp_path):

@@ -71,3 +71,25 @@ def test_deck_surface_rejects_models_without_deck():
     m.add_shells([[0, 1, 2, 3]], ShellSection(E=1e9, nu=0.3, t=0.1, rho=1.0), tag="web")
     with pytest.raises(ValueError, match="tag the deck"):
         DeckSurface(m)
+
+
+@pytest.fixture(scope="module")
+def damped_runs():
+    """The default case with 2 % Rayleigh damping at the first two modes. Undamped, the
+    implicit method keeps the high-frequency vibration that the wheel loads excite as
+    they pass from element to element (their consistent loads have kinks at the
+    element edges): on the bottom slab's bottom fibre it is 5.6 % of the peak even at
+    10 km/h, numerical noise that the modal method filters out above its cut-off."""
+    case = presets.case("paper", damping_ratio=0.02, fields={"analysis.approach_m": 3.0})
+    return {m: simulate_case(case, m) for m in ("modal", "implicit")}
+
+
+def test_stress_peaks_of_every_monitoring_point_modal_vs_implicit_within_2pct(damped_runs):
+    modal, implicit = damped_runs["modal"], damped_runs["implicit"]
+    names = [m.case.name for m in modal.monitors]
+    assert len(names) == 5 and names == [m.case.name for m in implicit.monitors]
+    for j, name in enumerate(names):
+        a, b = np.abs(modal.stresses[:, j]).max(), np.abs(implicit.stresses[:, j]).max()
+        assert a == pytest.approx(b, rel=0.02), name
+    np.testing.assert_allclose(modal.static_stresses, implicit.static_stresses, rtol=0,
+                               atol=1e-9 * np.abs(implicit.static_stresses).max())

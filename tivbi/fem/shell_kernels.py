@@ -24,6 +24,7 @@ import taichi as ti
 from tivbi.fem.layouts import SHELL_GEOM, SHELL_MATERIAL
 
 GAUSS = 0.5773502691896257
+GAUSS_POINTS = ((-GAUSS, -GAUSS), (GAUSS, -GAUSS), (GAUSS, GAUSS), (-GAUSS, GAUSS))  # (xi, eta), 2x2
 SHEAR_FACTOR = 5.0 / 6.0
 ND = 24
 
@@ -122,6 +123,155 @@ def bending_dof(m):
     return 6 * (m // 3) + 2 + m % 3
 
 
+@ti.func
+def moduli(mat: ti.template(), e, drill):
+    """nu and the section moduli of shell e (mat rows SHELL_MATERIAL): membrane
+    cm = E t / (1 - nu^2), bending cb = cm t^2 / 12, transverse shear cs = k G t,
+    drilling gd = drill G t."""
+    young, nu, t = mat[e, SHELL_MATERIAL.E], mat[e, SHELL_MATERIAL.nu], mat[e, SHELL_MATERIAL.t]
+    shear_mod = young / (2.0 * (1.0 + nu))
+    cm = young * t / (1.0 - nu * nu)
+    cb = cm * t * t / 12.0
+    cs = SHEAR_FACTOR * shear_mod * t
+    gd = drill * shear_mod * t
+    return nu, cm, cb, cs, gd
+
+
+@ti.func
+def centre_jacobian(xl, yl):
+    """det J and J^-1 at the element centre (the QM6 modes' reference)."""
+    n0, dxi0, deta0 = shape(0.0, 0.0)
+    j0 = jacobian(dxi0, deta0, xl, yl)
+    return j0.determinant(), j0.inverse()
+
+
+@ti.func
+def derivatives(xi, eta, xl, yl):
+    """At (xi, eta): shape functions n, their x and y derivatives dnx, dny,
+    det J and J^-1."""
+    n, dxi, deta = shape(xi, eta)
+    jm = jacobian(dxi, deta, xl, yl)
+    det = jm.determinant()
+    ji = jm.inverse()
+    dnx = ji[0, 0] * dxi + ji[0, 1] * deta
+    dny = ji[1, 0] * dxi + ji[1, 1] * deta
+    return n, dnx, dny, det, ji
+
+
+@ti.func
+def membrane_b(xi, eta, n, dnx, dny, det, det0, inv0):
+    """Membrane B (4 x 16) at (xi, eta) from derivatives(xi, eta, ...) and
+    centre_jacobian: rows exx, eyy, gxy, theta_z - omega (omega the in-plane
+    rotation); columns u, v, theta_z of the 4 nodes, then Taylor's QM6 modes
+    (u; 1 - xi^2, 1 - eta^2), (v; the same), whose derivatives use the centre
+    Jacobian and the factor det0 / det (so that the element passes the patch test)."""
+    s = det0 / det
+    p1x, p1y = s * inv0[0, 0] * (-2.0 * xi), s * inv0[1, 0] * (-2.0 * xi)
+    p2x, p2y = s * inv0[0, 1] * (-2.0 * eta), s * inv0[1, 1] * (-2.0 * eta)
+    bm = ti.Matrix.zero(ti.f64, 4, 16)
+    for a in ti.static(range(4)):
+        bm[0, 3 * a] = dnx[a]
+        bm[2, 3 * a] = dny[a]
+        bm[3, 3 * a] = 0.5 * dny[a]
+        bm[1, 3 * a + 1] = dny[a]
+        bm[2, 3 * a + 1] = dnx[a]
+        bm[3, 3 * a + 1] = -0.5 * dnx[a]
+        bm[3, 3 * a + 2] = n[a]
+    bm[0, 12], bm[2, 12], bm[3, 12] = p1x, p1y, 0.5 * p1y
+    bm[0, 13], bm[2, 13], bm[3, 13] = p2x, p2y, 0.5 * p2y
+    bm[1, 14], bm[2, 14], bm[3, 14] = p1y, p1x, -0.5 * p1x
+    bm[1, 15], bm[2, 15], bm[3, 15] = p2y, p2x, -0.5 * p2x
+    return bm
+
+
+@ti.func
+def column(m: ti.template(), j):
+    """Column j of the matrix m (by reference: not copied)."""
+    return ti.Vector([m[r, j] for r in ti.static(range(m.n))])
+
+
+@ti.func
+def membrane_stress(b, cm, nu, gd):
+    """D b for a membrane column or strain b (membrane_b): Nxx, Nyy, Nxy and
+    the drilling term gd (theta_z - omega)."""
+    return ti.Vector([cm * (b[0] + nu * b[1]), cm * (nu * b[0] + b[1]), cm * 0.5 * (1.0 - nu) * b[2], gd * b[3]])
+
+
+@ti.func
+def mitc4_tying(xl, yl):
+    """MITC4 covariant transverse shear rows (12: w, theta_x, theta_y per node) at
+    the tying points: xi-component at A (0, 1) and C (0, -1), eta-component at
+    B (-1, 0) and D (1, 0) (Dvorkin & Bathe); returns those of A, C, B, D."""
+    ga = ti.Vector.zero(ti.f64, 12)
+    gc = ti.Vector.zero(ti.f64, 12)
+    gb = ti.Vector.zero(ti.f64, 12)
+    gdd = ti.Vector.zero(ti.f64, 12)
+    for p in ti.static(range(4)):
+        pxi = ti.static((0.0, 0.0, -1.0, 1.0)[p])
+        peta = ti.static((1.0, -1.0, 0.0, 0.0)[p])
+        n, dxi, deta = shape(pxi, peta)
+        jp = jacobian(dxi, deta, xl, yl)
+        g = ti.Vector.zero(ti.f64, 12)
+        for a in ti.static(range(4)):
+            if ti.static(p < 2):  # xi component
+                g[3 * a] = dxi[a]
+                g[3 * a + 1] = -n[a] * jp[0, 1]
+                g[3 * a + 2] = n[a] * jp[0, 0]
+            else:  # eta component
+                g[3 * a] = deta[a]
+                g[3 * a + 1] = -n[a] * jp[1, 1]
+                g[3 * a + 2] = n[a] * jp[1, 0]
+        if ti.static(p == 0):
+            ga = g
+        elif ti.static(p == 1):
+            gc = g
+        elif ti.static(p == 2):
+            gb = g
+        else:
+            gdd = g
+    return ga, gc, gb, gdd
+
+
+@ti.func
+def plate_b(xi, eta, dnx, dny, ji, ga, gc, gb, gdd):
+    """Plate B (5 x 12) at (xi, eta): rows kxx = dtheta_y/dx, kyy = -dtheta_x/dy,
+    kxy = dtheta_y/dy - dtheta_x/dx, then the transverse shear gxz, gyz: the
+    tying-point strains (mitc4_tying) interpolated and turned to x, y by J^-1;
+    columns w, theta_x, theta_y of the 4 nodes."""
+    bb = ti.Matrix.zero(ti.f64, 5, 12)
+    for a in ti.static(range(4)):
+        bb[0, 3 * a + 2] = dnx[a]
+        bb[1, 3 * a + 1] = -dny[a]
+        bb[2, 3 * a + 1] = -dnx[a]
+        bb[2, 3 * a + 2] = dny[a]
+    for j in range(12):
+        gxi = 0.5 * (1.0 + eta) * ga[j] + 0.5 * (1.0 - eta) * gc[j]
+        geta = 0.5 * (1.0 + xi) * gdd[j] + 0.5 * (1.0 - xi) * gb[j]
+        bb[3, j] = ji[0, 0] * gxi + ji[0, 1] * geta
+        bb[4, j] = ji[1, 0] * gxi + ji[1, 1] * geta
+    return bb
+
+
+@ti.func
+def plate_stress(b, cb, cs, nu):
+    """D b for a plate column b (plate_b): Mxx, Myy, Mxy, Qxz, Qyz."""
+    return ti.Vector([
+        cb * (b[0] + nu * b[1]), cb * (nu * b[0] + b[1]), cb * 0.5 * (1.0 - nu) * b[2], cs * b[3], cs * b[4],
+    ])
+
+
+@ti.func
+def incompatible_inverse(kinc: ti.template(), e):
+    """K_aa^-1 of the QM6 modes from kinc[e] rows 12..15."""
+    return ti.Matrix([[kinc[e, 12 + p, q] for q in ti.static(range(4))] for p in ti.static(range(4))]).inverse()
+
+
+@ti.func
+def incompatible_row(kinc: ti.template(), e, i):
+    """Row i of kinc[e] (i < 12: the coupling K_ca of membrane DOF i to the 4 modes)."""
+    return ti.Vector([kinc[e, i, q] for q in ti.static(range(4))])
+
+
 @ti.kernel
 def shell_stiffness(
     xe: ti.types.ndarray(dtype=ti.f64, ndim=3),
@@ -135,132 +285,48 @@ def shell_stiffness(
     two symmetric 12 x 12 blocks packed (upper triangle, see ``packed``) in
     kloc (ne, 156): membrane (u, v, theta_z per node) first, then bending (w,
     theta_x, theta_y per node); in the element frame; geom[e] (SHELL_GEOM) =
-    R row-major and the node offsets z_0..z_3; kinc (ne, 16, 4) is scratch."""
+    R row-major and the node offsets z_0..z_3; kinc (ne, 16, 4) is scratch
+    (the membrane columns of the QM6 modes)."""
     for e in range(xe.shape[0]):
         rot, xl, yl, zl = frame(xe, e)
         for i, j in ti.static(ti.ndrange(3, 3)):
             geom[e, SHELL_GEOM.e1x + 3 * i + j] = rot[i, j]
         for a in ti.static(range(4)):
             geom[e, SHELL_GEOM.z0 + a] = zl[a]
-        young, nu, t = mat[e, SHELL_MATERIAL.E], mat[e, SHELL_MATERIAL.nu], mat[e, SHELL_MATERIAL.t]
-        shear_mod = young / (2.0 * (1.0 + nu))
-        cm = young * t / (1.0 - nu * nu)
-        cb = cm * t * t / 12.0
-        cs = SHEAR_FACTOR * shear_mod * t
-        gd = drill * shear_mod * t
+        nu, cm, cb, cs, gd = moduli(mat, e, drill)
         for i in range(2 * PACKED):
             kloc[e, i] = 0.0
         for i, j in ti.ndrange(16, 4):
             kinc[e, i, j] = 0.0
-
-        n0, dxi0, deta0 = shape(0.0, 0.0)
-        j0 = jacobian(dxi0, deta0, xl, yl)
-        det0 = j0.determinant()
-        inv0 = j0.inverse()
-
-        # MITC4 covariant transverse shear at the tying points:
-        # xi-component at A (0, 1) and C (0, -1); eta-component at D (1, 0) and B (-1, 0)
-        ga = ti.Vector.zero(ti.f64, 12)
-        gc = ti.Vector.zero(ti.f64, 12)
-        gb = ti.Vector.zero(ti.f64, 12)
-        gdd = ti.Vector.zero(ti.f64, 12)
-        for p in ti.static(range(4)):
-            pxi = ti.static((0.0, 0.0, -1.0, 1.0)[p])
-            peta = ti.static((1.0, -1.0, 0.0, 0.0)[p])
-            n, dxi, deta = shape(pxi, peta)
-            jp = jacobian(dxi, deta, xl, yl)
-            g = ti.Vector.zero(ti.f64, 12)
-            for a in ti.static(range(4)):
-                if ti.static(p < 2):  # xi component
-                    g[3 * a] = dxi[a]
-                    g[3 * a + 1] = -n[a] * jp[0, 1]
-                    g[3 * a + 2] = n[a] * jp[0, 0]
-                else:  # eta component
-                    g[3 * a] = deta[a]
-                    g[3 * a + 1] = -n[a] * jp[1, 1]
-                    g[3 * a + 2] = n[a] * jp[1, 0]
-            if ti.static(p == 0):
-                ga = g
-            elif ti.static(p == 1):
-                gc = g
-            elif ti.static(p == 2):
-                gb = g
-            else:
-                gdd = g
+        det0, inv0 = centre_jacobian(xl, yl)
+        ga, gc, gb, gdd = mitc4_tying(xl, yl)
 
         for gp in ti.static(range(4)):
-            xi = ti.static((-GAUSS, GAUSS, GAUSS, -GAUSS)[gp])
-            eta = ti.static((-GAUSS, -GAUSS, GAUSS, GAUSS)[gp])
-            n, dxi, deta = shape(xi, eta)
-            jm = jacobian(dxi, deta, xl, yl)
-            det = jm.determinant()
-            ji = jm.inverse()
-            dnx = ji[0, 0] * dxi + ji[0, 1] * deta
-            dny = ji[1, 0] * dxi + ji[1, 1] * deta
-            s = det0 / det
-            p1x, p1y = s * inv0[0, 0] * (-2.0 * xi), s * inv0[1, 0] * (-2.0 * xi)
-            p2x, p2y = s * inv0[0, 1] * (-2.0 * eta), s * inv0[1, 1] * (-2.0 * eta)
-
-            # membrane + drilling: rows exx, eyy, gxy, (theta_z - omega); 16 columns
-            bm = ti.Matrix.zero(ti.f64, 4, 16)
-            for a in ti.static(range(4)):
-                bm[0, 3 * a] = dnx[a]
-                bm[2, 3 * a] = dny[a]
-                bm[3, 3 * a] = 0.5 * dny[a]
-                bm[1, 3 * a + 1] = dny[a]
-                bm[2, 3 * a + 1] = dnx[a]
-                bm[3, 3 * a + 1] = -0.5 * dnx[a]
-                bm[3, 3 * a + 2] = n[a]
-            bm[0, 12], bm[2, 12], bm[3, 12] = p1x, p1y, 0.5 * p1y
-            bm[0, 13], bm[2, 13], bm[3, 13] = p2x, p2y, 0.5 * p2y
-            bm[1, 14], bm[2, 14], bm[3, 14] = p1y, p1x, -0.5 * p1x
-            bm[1, 15], bm[2, 15], bm[3, 15] = p2y, p2x, -0.5 * p2x
-            for j in range(16):
-                d0 = cm * (bm[0, j] + nu * bm[1, j])
-                d1 = cm * (nu * bm[0, j] + bm[1, j])
-                d2 = cm * 0.5 * (1.0 - nu) * bm[2, j]
-                d3 = gd * bm[3, j]
+            xi, eta = ti.static(GAUSS_POINTS[gp])
+            n, dnx, dny, det, ji = derivatives(xi, eta, xl, yl)
+            bm = membrane_b(xi, eta, n, dnx, dny, det, det0, inv0)
+            for j in range(16):  # membrane + drilling; columns 12..15: the QM6 modes
+                d = membrane_stress(column(bm, j), cm, nu, gd)
                 for i in range(16):
-                    v = det * (bm[0, i] * d0 + bm[1, i] * d1 + bm[2, i] * d2 + bm[3, i] * d3)
+                    v = det * column(bm, i).dot(d)
                     if j >= 12:
                         kinc[e, i, j - 12] += v
                     elif i <= j:
                         kloc[e, packed(i, j)] += v
-
-            # bending (kxx, kyy, kxy) and MITC4 shear (gxz, gyz); 12 columns
-            bb = ti.Matrix.zero(ti.f64, 5, 12)
-            for a in ti.static(range(4)):
-                bb[0, 3 * a + 2] = dnx[a]
-                bb[1, 3 * a + 1] = -dny[a]
-                bb[2, 3 * a + 1] = -dnx[a]
-                bb[2, 3 * a + 2] = dny[a]
-            for j in range(12):
-                gxi = 0.5 * (1.0 + eta) * ga[j] + 0.5 * (1.0 - eta) * gc[j]
-                geta = 0.5 * (1.0 + xi) * gdd[j] + 0.5 * (1.0 - xi) * gb[j]
-                bb[3, j] = ji[0, 0] * gxi + ji[0, 1] * geta
-                bb[4, j] = ji[1, 0] * gxi + ji[1, 1] * geta
-            for j in range(12):
-                d0 = cb * (bb[0, j] + nu * bb[1, j])
-                d1 = cb * (nu * bb[0, j] + bb[1, j])
-                d2 = cb * 0.5 * (1.0 - nu) * bb[2, j]
-                d3 = cs * bb[3, j]
-                d4 = cs * bb[4, j]
+            bb = plate_b(xi, eta, dnx, dny, ji, ga, gc, gb, gdd)
+            for j in range(12):  # bending + MITC4 transverse shear
+                d = plate_stress(column(bb, j), cb, cs, nu)
                 for i in range(12):
-                    v = det * (
-                        bb[0, i] * d0 + bb[1, i] * d1 + bb[2, i] * d2 + bb[3, i] * d3 + bb[4, i] * d4
-                    )
+                    v = det * column(bb, i).dot(d)
                     if i <= j:
                         kloc[e, PACKED + packed(i, j)] += v
 
         # static condensation of the incompatible modes
-        kii = ti.Matrix([[kinc[e, 12 + p, q] for q in ti.static(range(4))] for p in ti.static(range(4))])
-        kinv = kii.inverse()
+        kinv = incompatible_inverse(kinc, e)
         for i in range(12):
-            ci = ti.Vector([kinc[e, i, q] for q in ti.static(range(4))])
-            hi = kinv @ ci
+            hi = kinv @ incompatible_row(kinc, e, i)
             for j in range(i, 12):
-                cj = ti.Vector([kinc[e, j, q] for q in ti.static(range(4))])
-                kloc[e, packed(i, j)] -= hi.dot(cj)
+                kloc[e, packed(i, j)] -= hi.dot(incompatible_row(kinc, e, j))
 
 
 @ti.func
@@ -350,8 +416,7 @@ def shell_mass(
         rho, t = mat[e, SHELL_MATERIAL.rho], mat[e, SHELL_MATERIAL.t]
         m = ti.Matrix.zero(ti.f64, 4, 4)
         for gp in ti.static(range(4)):
-            xi = ti.static((-GAUSS, GAUSS, GAUSS, -GAUSS)[gp])
-            eta = ti.static((-GAUSS, -GAUSS, GAUSS, GAUSS)[gp])
+            xi, eta = ti.static(GAUSS_POINTS[gp])
             n, dxi, deta = shape(xi, eta)
             det = jacobian(dxi, deta, xl, yl).determinant()
             m += det * n.outer_product(n)

@@ -157,7 +157,8 @@ class ExplicitBridge:
     The default (1) hands every state over, which costs a renumbering copy per
     step; give the snapshot interval instead.
     ``renumber``: work in reverse Cuthill-McKee order (outputs unchanged).
-    ``precision``: "f64", or "f32" element coefficients (see benchmarks/results/explicit.md)."""
+    ``precision``: "f64", or "f32" element coefficients (see benchmarks/results/explicit.md).
+    ``initial_u``: displacements (n, 6) at t = 0, at rest (free-vibration checks; default 0)."""
 
     system: FreeSystem
     outputs: DeckPoints
@@ -166,6 +167,7 @@ class ExplicitBridge:
     state_every: int = 1
     renumber: bool = True
     precision: str = "f64"
+    initial_u: np.ndarray | None = None
 
     def full_field(self, u: np.ndarray, forces=None, step=None) -> np.ndarray:
         if u is None:
@@ -200,6 +202,9 @@ class _Run:
         so = _offsets(sizes)
         st = np.zeros(so["_end"] + 1)
         st[so["MINV"]:so["MINV"] + 6 * n] = minv.ravel()
+        if bridge.initial_u is not None:
+            u0 = np.asarray(bridge.initial_u, dtype=float).reshape(n, 6) * system.free_mask()
+            st[so["U"]:so["U"] + 6 * n] = part.to_internal(u0).ravel()
         st[so["Y"]:so["Y"] + n_v] = contact.initial_vehicle_state()
         # ---- run data (f64): contact per step, histories, vehicles, outputs, springs, scalars
         hw = 2 * n_out + 2 * n_v + n_w
