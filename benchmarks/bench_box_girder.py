@@ -12,6 +12,7 @@ tivbi.fem.solvers.factorize), eigen (shift-invert Lanczos for k modes), kinds
 (effective masses and classification). Absolute times depend on the machine;
 compare sizes within one run.
 """
+
 from __future__ import annotations
 
 import argparse
@@ -69,12 +70,14 @@ def one(h: float, k: int) -> dict:
 
 
 def markdown(records: list[dict], k: int) -> str:
-    lines = [f"# Paper box girder (corrugated): build, assemble, {k} modes\n",
-             f"Machine: {platform.machine()}, {os.cpu_count()} CPUs, Python {platform.python_version()}. "
-             "Times in s, memory = peak RSS of the process for that size.\n",
-             "| h (m) | nodes | DOF | mesh | model | K | M | factor | eigen | kinds | total | "
-             "LU entries (M) | peak RSS (MB) | f1, f2, f3 (Hz) |",
-             "|---" * 14 + "|"]
+    lines = [
+        f"# Paper box girder (corrugated): build, assemble, {k} modes\n",
+        f"Machine: {platform.machine()}, {os.cpu_count()} CPUs, Python {platform.python_version()}. "
+        "Times in s, memory = peak RSS of the process for that size.\n",
+        "| h (m) | nodes | DOF | mesh | model | K | M | factor | eigen | kinds | total | "
+        "LU entries (M) | peak RSS (MB) | f1, f2, f3 (Hz) |",
+        "|---" * 14 + "|",
+    ]
     for r in records:
         if "error" in r:
             lines.append(f"| {r['h_m']:g} | | | {r['error']} |" + " |" * 10)
@@ -83,7 +86,8 @@ def markdown(records: list[dict], k: int) -> str:
             f"| {r['h_m']:g} | {r['nodes']} | {r['dof']} | {r['mesh_s']:.2f} | {r['model_s']:.2f} | {r['K_s']:.1f} | "
             f"{r['M_s']:.1f} | {r['factor_s']:.1f} | {r['eigen_s']:.1f} | {r['kinds_s']:.1f} | {r['total_s']:.1f} | "
             f"{r['factor_entries'] / 1e6:.1f} | {r['peak_rss_mb']:.0f} | "
-            f"{', '.join(f'{f:.3f}' for f in r['f_hz'])} |")
+            f"{', '.join(f'{f:.3f}' for f in r['f_hz'])} |"
+        )
     return "\n".join(lines) + "\n"
 
 
@@ -112,8 +116,13 @@ def main() -> None:
             records.append(json.loads(run.stdout.strip().splitlines()[-1]))
         print(json.dumps(records[-1]), flush=True)
     RESULTS.mkdir(exist_ok=True)
-    meta = {"machine": platform.machine(), "cpus": os.cpu_count(), "python": platform.python_version(),
-            "k": args.k, "records": records}
+    meta = {
+        "machine": platform.machine(),
+        "cpus": os.cpu_count(),
+        "python": platform.python_version(),
+        "k": args.k,
+        "records": records,
+    }
     (RESULTS / "box_girder.json").write_text(json.dumps(meta, indent=1))
     (RESULTS / "box_girder.md").write_text(markdown(records, args.k))
     print(markdown(records, args.k))

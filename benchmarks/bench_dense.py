@@ -10,6 +10,7 @@ exist). Results: benchmarks/results/dense.md and dense.json.
     python benchmarks/bench_dense.py                       # h = 0.5, 0.25, 0.125, 0.0625, modal
     python benchmarks/bench_dense.py --sizes 0.5 0.25 --methods modal implicit --backends pardiso superlu
 """
+
 from __future__ import annotations
 
 import argparse
@@ -42,19 +43,51 @@ def run_one(h: float, backend: str, method: str) -> dict:
     env = {**os.environ, "TIVBI_SOLVER": backend, "TIVBI_PROGRESS": "1"}
     with tempfile.TemporaryDirectory() as tmp:
         out = Path(tmp) / "run"
-        cmd = ["/usr/bin/time", "-v", sys.executable, "-m", "tivbi", "run", "--h", str(h), "--method", method,
-               "--frames", "0", "--out", str(out)]
+        cmd = [
+            "/usr/bin/time",
+            "-v",
+            sys.executable,
+            "-m",
+            "tivbi",
+            "run",
+            "--h",
+            str(h),
+            "--method",
+            method,
+            "--frames",
+            "0",
+            "--out",
+            str(out),
+        ]
         start = time.perf_counter()
         proc = subprocess.run(cmd, env=env, capture_output=True, text=True)
         wall = time.perf_counter() - start
         rss = re.search(r"Maximum resident set size \(kbytes\): (\d+)", proc.stderr)
-        row = {"h_m": h, "backend": backend, "method": method, "rc": proc.returncode, "wall_s": wall,
-               "peak_rss_gib": int(rss.group(1)) / 1024**2 if rss else None,
-               "phases_s": {m["what"]: float(m["s"]) for m in PHASE.finditer(proc.stderr)}}
+        row = {
+            "h_m": h,
+            "backend": backend,
+            "method": method,
+            "rc": proc.returncode,
+            "wall_s": wall,
+            "peak_rss_gib": int(rss.group(1)) / 1024**2 if rss else None,
+            "phases_s": {m["what"]: float(m["s"]) for m in PHASE.finditer(proc.stderr)},
+        }
         if proc.returncode == 0:
             summary = json.loads((out / "summary.json").read_text())
-            row.update({k: summary[k] for k in ("n_dof", "n_steps", "dt_s", "n_modes", "impact_factor",
-                                                 "max_dynamic_deflection_m", "max_static_deflection_m")})
+            row.update(
+                {
+                    k: summary[k]
+                    for k in (
+                        "n_dof",
+                        "n_steps",
+                        "dt_s",
+                        "n_modes",
+                        "impact_factor",
+                        "max_dynamic_deflection_m",
+                        "max_static_deflection_m",
+                    )
+                }
+            )
         else:
             row["error"] = proc.stderr.strip().splitlines()[-1] if proc.stderr.strip() else "failed"
     return row
@@ -62,8 +95,13 @@ def run_one(h: float, backend: str, method: str) -> dict:
 
 def second_seed(h: float, backend: str, method: str) -> dict:
     env = {**os.environ, "TIVBI_SOLVER": backend}
-    proc = subprocess.run([sys.executable, "-c", SECOND_SEED, str(h), method], env=env, capture_output=True,
-                          text=True, cwd=Path(__file__).parent)
+    proc = subprocess.run(
+        [sys.executable, "-c", SECOND_SEED, str(h), method],
+        env=env,
+        capture_output=True,
+        text=True,
+        cwd=Path(__file__).parent,
+    )
     return json.loads(proc.stdout.strip().splitlines()[-1]) if proc.returncode == 0 else {"error": proc.stderr[-300:]}
 
 
@@ -72,8 +110,12 @@ def main() -> int:
     parser.add_argument("--sizes", type=float, nargs="+", default=[0.5, 0.25, 0.125, 0.0625])
     parser.add_argument("--backends", nargs="+", default=["pardiso", "superlu"])
     parser.add_argument("--methods", nargs="+", default=["modal"])
-    parser.add_argument("--superlu-max-dof", type=float, default=4e5,
-                        help="skip SuperLU above this many DOF (it needs about 19 GB at 1.26 M DOF)")
+    parser.add_argument(
+        "--superlu-max-dof",
+        type=float,
+        default=4e5,
+        help="skip SuperLU above this many DOF (it needs about 19 GB at 1.26 M DOF)",
+    )
     args = parser.parse_args()
     rows = []
     for h in args.sizes:
@@ -89,19 +131,27 @@ def main() -> int:
                 rows.append(row)
                 print(json.dumps(row), flush=True)
     RESULTS.mkdir(exist_ok=True)
-    (RESULTS / "dense.json").write_text(json.dumps({"machine": os.uname().nodename, "cpus": os.cpu_count(),
-                                                     "rows": rows}, indent=1))
-    lines = ["# The paper case on dense meshes, end to end (`python benchmarks/bench_dense.py`)", "",
-             f"{os.cpu_count()} cores; Taichi on the CPU; each run its own process (`tivbi run --h H --frames 0`).",
-             "", "| h (m) | DOF | method | solver | wall (s) | peak RSS (GiB) | steps | modes | phases (s) | "
-             "2nd seed in one process (s) | impact factor | peak (mm) |", "|---" * 12 + "|"]
+    (RESULTS / "dense.json").write_text(
+        json.dumps({"machine": os.uname().nodename, "cpus": os.cpu_count(), "rows": rows}, indent=1)
+    )
+    lines = [
+        "# The paper case on dense meshes, end to end (`python benchmarks/bench_dense.py`)",
+        "",
+        f"{os.cpu_count()} cores; Taichi on the CPU; each run its own process (`tivbi run --h H --frames 0`).",
+        "",
+        "| h (m) | DOF | method | solver | wall (s) | peak RSS (GiB) | steps | modes | phases (s) | "
+        "2nd seed in one process (s) | impact factor | peak (mm) |",
+        "|---" * 12 + "|",
+    ]
     for r in rows:
         phases = "; ".join(f"{k} {v:.1f}" for k, v in r["phases_s"].items())
         seed = r.get("second_seed", {}).get("seed2_s")
-        lines.append(f"| {r['h_m']:g} | {r.get('n_dof', '-')} | {r['method']} | {r['backend']} | {r['wall_s']:.1f} | "
-                     f"{r['peak_rss_gib']:.2f} | {r.get('n_steps', '-')} | {r.get('n_modes', '-')} | {phases} | "
-                     f"{'-' if seed is None else f'{seed:.1f}'} | "
-                     f"{r.get('impact_factor', float('nan')):.4f} | {1e3 * r.get('max_dynamic_deflection_m', 0):.4f} |")
+        lines.append(
+            f"| {r['h_m']:g} | {r.get('n_dof', '-')} | {r['method']} | {r['backend']} | {r['wall_s']:.1f} | "
+            f"{r['peak_rss_gib']:.2f} | {r.get('n_steps', '-')} | {r.get('n_modes', '-')} | {phases} | "
+            f"{'-' if seed is None else f'{seed:.1f}'} | "
+            f"{r.get('impact_factor', float('nan')):.4f} | {1e3 * r.get('max_dynamic_deflection_m', 0):.4f} |"
+        )
     (RESULTS / "dense.md").write_text("\n".join(lines) + "\n")
     print("wrote benchmarks/results/dense.md, dense.json")
     return 0

@@ -5,6 +5,7 @@ Run:  python benchmarks/bench_operator.py [--max-n 400]
 Writes benchmarks/results/operator.json and operator.md. Ratios are measured in
 one run on one machine; absolute times depend on it.
 """
+
 from __future__ import annotations
 
 import argparse
@@ -81,10 +82,17 @@ def main() -> None:
         csr_bytes = K.data.nbytes + K.indices.nbytes + K.indptr.nbytes + 2 * uf.nbytes
         rows.append(
             dict(
-                dof=6 * len(nodes), elements=len(quads), element_s=t_elem, assembly_s=t_asm,
-                matfree_s=t_mf, scipy_s=t_sp, speedup_vs_scipy=t_sp / t_mf,
-                matfree_floor_s=floor, matfree_over_floor=t_mf / floor,
-                scipy_floor_s=csr_bytes / (bw * 1e9), rel_err=err,
+                dof=6 * len(nodes),
+                elements=len(quads),
+                element_s=t_elem,
+                assembly_s=t_asm,
+                matfree_s=t_mf,
+                scipy_s=t_sp,
+                speedup_vs_scipy=t_sp / t_mf,
+                matfree_floor_s=floor,
+                matfree_over_floor=t_mf / floor,
+                scipy_floor_s=csr_bytes / (bw * 1e9),
+                rel_err=err,
             )
         )
         r = rows[-1]
@@ -94,8 +102,12 @@ def main() -> None:
             f"SciPy/MF {r['speedup_vs_scipy']:5.2f}  MF/floor {r['matfree_over_floor']:5.2f}  err {err:.1e}"
         )
     meta = dict(
-        machine=platform.node(), processor=platform.processor(), cores=os.cpu_count(),
-        arch=backend.arch(), copy_bandwidth_gbs=bw, command="python benchmarks/bench_operator.py",
+        machine=platform.node(),
+        processor=platform.processor(),
+        cores=os.cpu_count(),
+        arch=backend.arch(),
+        copy_bandwidth_gbs=bw,
+        command="python benchmarks/bench_operator.py",
         date=time.strftime("%Y-%m-%d"),
     )
     RESULTS.mkdir(parents=True, exist_ok=True)
@@ -106,7 +118,8 @@ def main() -> None:
         f"{meta['date']}, {meta['cores']} cores, Taichi arch {meta['arch']}, "
         f"copy bandwidth {bw:.1f} GB/s; `{meta['command']}`",
         "",
-        "| DOF | elements | element matrices (s) | assembly (s) | matrix-free (ms) | SciPy (ms) | SciPy / matrix-free | matrix-free / traffic floor | rel. error |",
+        "| DOF | elements | element matrices (s) | assembly (s) | matrix-free (ms) | SciPy (ms) "
+        "| SciPy / matrix-free | matrix-free / traffic floor | rel. error |",
         "|---:|---:|---:|---:|---:|---:|---:|---:|---:|",
     ]
     for r in rows:

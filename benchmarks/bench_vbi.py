@@ -4,6 +4,7 @@
 Run:  python benchmarks/bench_vbi.py [--sizes 1.0 0.5 0.25 0.125 0.0625] [--skip-runs]
 Writes benchmarks/results/vbi.json and vbi.md (one run, one machine: compare ratios).
 """
+
 from __future__ import annotations
 
 import argparse
@@ -34,11 +35,22 @@ def integrator_runs() -> list[dict]:
         t = time.perf_counter()
         r = simulate_case(case, method)
         wall = time.perf_counter() - t
-        rows.append(dict(method=method, wall_s=wall, n_steps=r.info["n_steps"], dt_s=r.info["dt_s"],
-                         n_dof=r.info["n_dof"], n_modes=r.info["n_modes"],
-                         peak_mm=1e3 * float(r.midspan_deflection_m.max()), build_s=build_s))
-        print(f"{method:9s} {wall:8.2f} s  {r.info['n_steps']:6d} steps of {r.info['dt_s']:.2e} s  "
-              f"{r.info['n_dof']} DOF  peak {rows[-1]['peak_mm']:.4f} mm")
+        rows.append(
+            dict(
+                method=method,
+                wall_s=wall,
+                n_steps=r.info["n_steps"],
+                dt_s=r.info["dt_s"],
+                n_dof=r.info["n_dof"],
+                n_modes=r.info["n_modes"],
+                peak_mm=1e3 * float(r.midspan_deflection_m.max()),
+                build_s=build_s,
+            )
+        )
+        print(
+            f"{method:9s} {wall:8.2f} s  {r.info['n_steps']:6d} steps of {r.info['dt_s']:.2e} s  "
+            f"{r.info['n_dof']} DOF  peak {rows[-1]['peak_mm']:.4f} mm"
+        )
     rows[0]["note"] = "first modal run: modes and static correction computed"
     rows[1]["note"] = "second modal run: modes reused"
     return rows
@@ -68,10 +80,20 @@ def explicit_step_costs(sizes, steps: int = 200) -> list[dict]:
         for _ in range(20):
             op.apply(u)
         matvec = (time.perf_counter() - t) / 20
-        rows.append(dict(h_m=h, n_dof=6 * model.n_nodes, build_s=build, stable_dt_s=stable,
-                         step_ms=1e3 * per_step, matvec_ms=1e3 * matvec))
-        print(f"h {h:6.4f} m  {6 * model.n_nodes:8d} DOF  stable dt {stable:.2e} s  "
-              f"step {1e3 * per_step:7.3f} ms (K u {1e3 * matvec:7.3f} ms)")
+        rows.append(
+            dict(
+                h_m=h,
+                n_dof=6 * model.n_nodes,
+                build_s=build,
+                stable_dt_s=stable,
+                step_ms=1e3 * per_step,
+                matvec_ms=1e3 * matvec,
+            )
+        )
+        print(
+            f"h {h:6.4f} m  {6 * model.n_nodes:8d} DOF  stable dt {stable:.2e} s  "
+            f"step {1e3 * per_step:7.3f} ms (K u {1e3 * matvec:7.3f} ms)"
+        )
         del bridge, model, deck, solver
         forget_bridges()  # free the model before the next (larger) one
     return rows
@@ -85,23 +107,44 @@ def main() -> None:
     backend.ensure()
     runs = [] if args.skip_runs else integrator_runs()
     steps = explicit_step_costs(args.sizes)
-    meta = dict(machine=platform.node(), cores=os.cpu_count(), arch=backend.arch(),
-                command="python benchmarks/bench_vbi.py", date=time.strftime("%Y-%m-%d"))
+    meta = dict(
+        machine=platform.node(),
+        cores=os.cpu_count(),
+        arch=backend.arch(),
+        command="python benchmarks/bench_vbi.py",
+        date=time.strftime("%Y-%m-%d"),
+    )
     RESULTS.mkdir(parents=True, exist_ok=True)
     (RESULTS / "vbi.json").write_text(json.dumps(dict(meta=meta, runs=runs, explicit_steps=steps), indent=2))
-    lines = ["# VBI runs and explicit step cost", "",
-             f"{meta['date']}, {meta['cores']} cores, Taichi arch {meta['arch']}; `{meta['command']}`", ""]
+    lines = [
+        "# VBI runs and explicit step cost",
+        "",
+        f"{meta['date']}, {meta['cores']} cores, Taichi arch {meta['arch']}; `{meta['command']}`",
+        "",
+    ]
     if runs:
-        lines += ["Paper case, 120 km/h, 3D grade B, default mesh (h = 0.5 m):", "",
-                  "| method | wall (s) | steps | dt (s) | DOF | modes | peak (mm) | note |",
-                  "|---|---:|---:|---:|---:|---:|---:|---|"]
-        lines += [f"| {r['method']} | {r['wall_s']:.2f} | {r['n_steps']} | {r['dt_s']:.2e} | {r['n_dof']} | "
-                  f"{r['n_modes']} | {r['peak_mm']:.4f} | {r.get('note', '')} |" for r in runs]
+        lines += [
+            "Paper case, 120 km/h, 3D grade B, default mesh (h = 0.5 m):",
+            "",
+            "| method | wall (s) | steps | dt (s) | DOF | modes | peak (mm) | note |",
+            "|---|---:|---:|---:|---:|---:|---:|---|",
+        ]
+        lines += [
+            f"| {r['method']} | {r['wall_s']:.2f} | {r['n_steps']} | {r['dt_s']:.2e} | {r['n_dof']} | "
+            f"{r['n_modes']} | {r['peak_mm']:.4f} | {r.get('note', '')} |"
+            for r in runs
+        ]
         lines.append("")
-    lines += ["Explicit central differences, cost of one step (bridge K u, vehicles, contact):", "",
-              "| h (m) | DOF | stable dt (s) | step (ms) | K u (ms) |", "|---:|---:|---:|---:|---:|"]
-    lines += [f"| {r['h_m']} | {r['n_dof']} | {r['stable_dt_s']:.2e} | {r['step_ms']:.3f} | {r['matvec_ms']:.3f} |"
-              for r in steps]
+    lines += [
+        "Explicit central differences, cost of one step (bridge K u, vehicles, contact):",
+        "",
+        "| h (m) | DOF | stable dt (s) | step (ms) | K u (ms) |",
+        "|---:|---:|---:|---:|---:|",
+    ]
+    lines += [
+        f"| {r['h_m']} | {r['n_dof']} | {r['stable_dt_s']:.2e} | {r['step_ms']:.3f} | {r['matvec_ms']:.3f} |"
+        for r in steps
+    ]
     (RESULTS / "vbi.md").write_text("\n".join(lines) + "\n")
 
 

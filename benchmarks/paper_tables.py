@@ -6,6 +6,7 @@ time both and check they agree bit for bit, then paper-table7; writes
 benchmarks/paper_tables.md and benchmarks/results/paper_tables.json. Study
 folders go to benchmarks/results/studies/ (run files are not committed).
 """
+
 from __future__ import annotations
 
 import argparse
@@ -27,14 +28,23 @@ SPEEDS = (20.0, 40.0, 60.0, 80.0, 100.0, 120.0)
 GRADES = ("A", "B", "C")
 # Chen et al. (2025) Table 6: impact factor by speed for 2D ("No") and 3D ("Yes") roughness
 PAPER_TABLE6 = {
-    "2d": {"A": (0.066, 0.094, 0.154, 0.216, 0.299, 0.310), "B": (0.089, 0.104, 0.176, 0.246, 0.327, 0.313),
-           "C": (0.141, 0.125, 0.210, 0.296, 0.385, 0.348)},
-    "3d": {"A": (0.059, 0.093, 0.152, 0.212, 0.296, 0.318), "B": (0.068, 0.098, 0.168, 0.235, 0.304, 0.320),
-           "C": (0.085, 0.125, 0.196, 0.269, 0.342, 0.326)},
+    "2d": {
+        "A": (0.066, 0.094, 0.154, 0.216, 0.299, 0.310),
+        "B": (0.089, 0.104, 0.176, 0.246, 0.327, 0.313),
+        "C": (0.141, 0.125, 0.210, 0.296, 0.385, 0.348),
+    },
+    "3d": {
+        "A": (0.059, 0.093, 0.152, 0.212, 0.296, 0.318),
+        "B": (0.068, 0.098, 0.168, 0.235, 0.304, 0.320),
+        "C": (0.085, 0.125, 0.196, 0.269, 0.342, 0.326),
+    },
 }
 # Table 7: girder types at 20, 60, 120 km/h, grade A
-PAPER_TABLE7 = {"corrugated": (0.066, 0.154, 0.310), "flat-web": (0.061, 0.158, 0.311),
-                "steel-bottom": (0.247, 0.457, 0.672)}
+PAPER_TABLE7 = {
+    "corrugated": (0.066, 0.154, 0.310),
+    "flat-web": (0.061, 0.158, 0.311),
+    "steel-bottom": (0.247, 0.457, 0.672),
+}
 
 
 NOTES = """## Where we differ from the paper, and why
@@ -91,45 +101,65 @@ def fresh(folder: Path) -> Path:
 
 def table6_lines(rows):
     get = {(float(r["vehicles.speed_kmh"]), r["roughness.grade"], r["roughness.tracks"]): r for r in rows}
-    lines = ["| speed (km/h) | roughness | " + " | ".join(f"{g}: tivbi mean / max / paper" for g in GRADES) + " |",
-             "|---:|---|" + "---|" * len(GRADES)]
+    lines = [
+        "| speed (km/h) | roughness | " + " | ".join(f"{g}: tivbi mean / max / paper" for g in GRADES) + " |",
+        "|---:|---|" + "---|" * len(GRADES),
+    ]
     for i, v in enumerate(SPEEDS):
         for tracks in ("2d", "3d"):
             cells = []
             for g in GRADES:
                 r = get[(v, g, tracks)]
-                cells.append(f"{float(r['impact_factor_mean']):.3f} / {float(r['impact_factor_max']):.3f} / "
-                             f"{PAPER_TABLE6[tracks][g][i]:.3f}")
+                cells.append(
+                    f"{float(r['impact_factor_mean']):.3f} / {float(r['impact_factor_max']):.3f} / "
+                    f"{PAPER_TABLE6[tracks][g][i]:.3f}"
+                )
             lines.append(f"| {v:.0f} | {tracks.upper()} | " + " | ".join(cells) + " |")
     return lines, get
 
 
 def trend_checks(get, rows7):
     checks = []
-    mean = {(g, tr): np.mean([float(get[(v, g, tr)]["impact_factor_mean"]) for v in SPEEDS])
-            for g in GRADES for tr in ("2d", "3d")}
+    mean = {
+        (g, tr): np.mean([float(get[(v, g, tr)]["impact_factor_mean"]) for v in SPEEDS])
+        for g in GRADES
+        for tr in ("2d", "3d")
+    }
     paper = {(g, tr): np.mean(PAPER_TABLE6[tr][g]) for g in GRADES for tr in ("2d", "3d")}
     for tr in ("2d", "3d"):
         ours = [mean[(g, tr)] for g in GRADES]
         theirs = [paper[(g, tr)] for g in GRADES]
         growth = np.mean([ours[i + 1] / ours[i] - 1 for i in range(2)])
-        checks.append((f"impact factor rises with grade ({tr.upper()}): A < B < C",
-                       ours[0] < ours[1] < ours[2],
-                       f"tivbi {' < '.join(f'{x:.3f}' for x in ours)} (+{100 * growth:.1f} % a grade); "
-                       f"paper {' / '.join(f'{x:.3f}' for x in theirs)}"))
+        checks.append(
+            (
+                f"impact factor rises with grade ({tr.upper()}): A < B < C",
+                ours[0] < ours[1] < ours[2],
+                f"tivbi {' < '.join(f'{x:.3f}' for x in ours)} (+{100 * growth:.1f} % a grade); "
+                f"paper {' / '.join(f'{x:.3f}' for x in theirs)}",
+            )
+        )
     for g in GRADES:
         d = mean[(g, "3d")] / mean[(g, "2d")] - 1
         dp = paper[(g, "3d")] / paper[(g, "2d")] - 1
-        checks.append((f"3D below 2D on average, grade {g}", d < 0,
-                       f"tivbi {100 * d:+.1f} %, paper {100 * dp:+.1f} %"))
+        checks.append((f"3D below 2D on average, grade {g}", d < 0, f"tivbi {100 * d:+.1f} %, paper {100 * dp:+.1f} %"))
     if rows7:
         by = {(r["bridge.variant"], float(r["vehicles.speed_kmh"])): float(r["impact_factor_mean"]) for r in rows7}
         diffs = [abs(by[("flat-web", v)] - by[("corrugated", v)]) for v in (20.0, 60.0, 120.0)]
-        checks.append(("flat web ~ corrugated (|difference| < 0.005, paper's statement)", max(diffs) < 0.005,
-                       "differences " + ", ".join(f"{d:.4f}" for d in diffs)))
+        checks.append(
+            (
+                "flat web ~ corrugated (|difference| < 0.005, paper's statement)",
+                max(diffs) < 0.005,
+                "differences " + ", ".join(f"{d:.4f}" for d in diffs),
+            )
+        )
         ratio = [by[("steel-bottom", v)] / by[("corrugated", v)] for v in (20.0, 60.0, 120.0)]
-        checks.append(("steel bottom plate much higher (ratio > 1.5)", min(ratio) > 1.5,
-                       "ratios " + ", ".join(f"{x:.2f}" for x in ratio) + " (paper 3.74, 2.97, 2.17)"))
+        checks.append(
+            (
+                "steel bottom plate much higher (ratio > 1.5)",
+                min(ratio) > 1.5,
+                "ratios " + ", ".join(f"{x:.2f}" for x in ratio) + " (paper 3.74, 2.97, 2.17)",
+            )
+        )
     return checks
 
 
@@ -140,12 +170,14 @@ def main() -> None:
     parser.add_argument("--no-serial", action="store_true", help="skip the serial timing run of Table 6")
     args = parser.parse_args()
     studies = RESULTS / "studies"
-    rows6, wall_proc, text_proc = run("paper-table6", fresh(studies / "paper-table6"), "processes",
-                                      args.workers, args.samples)
+    rows6, wall_proc, text_proc = run(
+        "paper-table6", fresh(studies / "paper-table6"), "processes", args.workers, args.samples
+    )
     timing = {"processes_s": wall_proc, "workers": args.workers}
     if not args.no_serial:
-        _, wall_serial, text_serial = run("paper-table6", fresh(studies / "paper-table6-serial"), "serial", 1,
-                                          args.samples)
+        _, wall_serial, text_serial = run(
+            "paper-table6", fresh(studies / "paper-table6-serial"), "serial", 1, args.samples
+        )
         timing.update(serial_s=wall_serial, speedup=wall_serial / wall_proc, identical=text_serial == text_proc)
     rows7, wall7, _ = run("paper-table7", fresh(studies / "paper-table7"), "processes", args.workers, args.samples)
     timing["table7_processes_s"] = wall7
@@ -163,8 +195,13 @@ def main() -> None:
         "",
         f"Wall time of paper-table6 ({len(rows6)} conditions x {args.samples} samples): "
         f"{timing['processes_s']:.0f} s with {args.workers} processes"
-        + (f", {timing['serial_s']:.0f} s serial (ratio {timing['speedup']:.2f}); summaries bit-identical: "
-           f"{timing['identical']}" if "serial_s" in timing else "") + ".",
+        + (
+            f", {timing['serial_s']:.0f} s serial (ratio {timing['speedup']:.2f}); summaries bit-identical: "
+            f"{timing['identical']}"
+            if "serial_s" in timing
+            else ""
+        )
+        + ".",
         "",
         "## Table 6: impact factor by speed, grade and roughness dimension",
         "",
@@ -177,17 +214,27 @@ def main() -> None:
     ]
     by7 = {(r["bridge.variant"], float(r["vehicles.speed_kmh"])): r for r in rows7}
     for variant, paper in PAPER_TABLE7.items():
-        cells = [f"{float(by7[(variant, v)]['impact_factor_mean']):.3f} / "
-                 f"{float(by7[(variant, v)]['impact_factor_max']):.3f} / {p:.3f}"
-                 for v, p in zip((20.0, 60.0, 120.0), paper)]
+        cells = [
+            f"{float(by7[(variant, v)]['impact_factor_mean']):.3f} / "
+            f"{float(by7[(variant, v)]['impact_factor_max']):.3f} / {p:.3f}"
+            for v, p in zip((20.0, 60.0, 120.0), paper)
+        ]
         lines.append(f"| {variant} | " + " | ".join(cells) + " |")
     lines += ["", "## The paper's trends", "", "| trend | holds | numbers |", "|---|---|---|"]
     lines += [f"| {name} | {'yes' if ok else '**no**'} | {text} |" for name, ok, text in checks]
     lines += ["", NOTES]
     (HERE / "paper_tables.md").write_text("\n".join(lines) + "\n")
-    (RESULTS / "paper_tables.json").write_text(json.dumps(
-        dict(timing=timing, table6=rows6, table7=rows7,
-             checks=[dict(trend=n, holds=bool(o), numbers=t) for n, o, t in checks]), indent=2))
+    (RESULTS / "paper_tables.json").write_text(
+        json.dumps(
+            dict(
+                timing=timing,
+                table6=rows6,
+                table7=rows7,
+                checks=[dict(trend=n, holds=bool(o), numbers=t) for n, o, t in checks],
+            ),
+            indent=2,
+        )
+    )
     print("\n".join(lines))
 
 

@@ -28,6 +28,7 @@ Sign conventions (both references)
 Beam model: simply supported Euler-Bernoulli beam, modes ``sin(n pi x / L)``,
 ``omega_n = (n pi / L)^2 sqrt(EI / m)``, modal mass ``m L / 2``, no damping.
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass
@@ -132,8 +133,7 @@ def fryba_moving_force(P_n, v_mps, L_m, EI_nm2, m_kgpm, x_m, t_s, n_modes=50):
     return np.sum(q * shapes, axis=1).reshape(xb.shape)
 
 
-def fryba_peak_midspan(P_n, v_mps, L_m, EI_nm2, m_kgpm, n_modes=50,
-                       free_vibration_periods=2.0, n_samples=20001):
+def fryba_peak_midspan(P_n, v_mps, L_m, EI_nm2, m_kgpm, n_modes=50, free_vibration_periods=2.0, n_samples=20001):
     """Peak mid-span deflection (m) and its time (s) for the moving constant force.
 
     The search covers the crossing ``[0, L/v]`` and ``free_vibration_periods``
@@ -153,8 +153,9 @@ def fryba_peak_midspan(P_n, v_mps, L_m, EI_nm2, m_kgpm, n_modes=50,
         w = midspan(t)
         k = int(np.argmax(w))
         lo, hi = t[max(k - 1, 0)], t[min(k + 1, n_samples - 1)]
-        res = minimize_scalar(lambda s: -float(midspan(s)), bounds=(lo, hi),
-                              method="bounded", options={"xatol": 1e-12 * (t1 - t0)})
+        res = minimize_scalar(
+            lambda s: -float(midspan(s)), bounds=(lo, hi), method="bounded", options={"xatol": 1e-12 * (t1 - t0)}
+        )
         cand = max((float(w[k]), float(t[k])), (-float(res.fun), float(res.x)))
         best = max(best, cand)
     return best
@@ -238,8 +239,7 @@ class _HalfCarSystem:
         self.v = v_mps
         self.N = n_modes
         self.k = np.arange(1, n_modes + 1) * np.pi / p.span_m  # wavenumbers n pi / L
-        self.omega2 = beam_circular_frequencies_rps(
-            p.span_m, p.beam_EI_nm2, p.beam_mass_kgpm, n_modes) ** 2
+        self.omega2 = beam_circular_frequencies_rps(p.span_m, p.beam_EI_nm2, p.beam_mass_kgpm, n_modes) ** 2
         self.inv_modal_mass = 2.0 / (p.beam_mass_kgpm * p.span_m)
         self.x0 = np.array([0.0, -p.axle_spacing_m])  # front axle at the entrance
         self.Ft0 = p.static_wheel_loads_n()
@@ -262,13 +262,14 @@ class _HalfCarSystem:
         ``sin(k x_i)`` at the two axles.
         """
         p, N, v = self.p, self.N, self.v
-        zb, th, zwf, zwr, vb, vth, vwf, vwr = y[2 * N:].tolist()
+        zb, th, zwf, zwr, vb, vth, vwf, vwr = y[2 * N :].tolist()
         x = self.x0 + v * t
         kx = np.multiply.outer(x, self.k)
         S = np.sin(kx)
         # rows: sin at front, rear; d/dx sin at front, rear; columns: q, q'
         (sq_f, sqd_f), (sq_r, sqd_r), (dq_f, _), (dq_r, _) = (
-            np.concatenate((S, np.cos(kx) * self.k)) @ y[:2 * N].reshape(2, N).T).tolist()
+            np.concatenate((S, np.cos(kx) * self.k)) @ y[: 2 * N].reshape(2, N).T
+        ).tolist()
         # contact point displacement (down +) and its total time derivative
         u_f, ud_f = (sq_f, sqd_f + v * dq_f) if on[0] else (0.0, 0.0)
         u_r, ud_r = (sq_r, sqd_r + v * dq_r) if on[1] else (0.0, 0.0)
@@ -290,15 +291,14 @@ class _HalfCarSystem:
         Fsf, Fsr, Ftf, Ftr, S = self.forces(t, y, on)
         acc = [
             -(Fsf + Fsr) / p.body_mass_kg,
-            -(p.front_axle_to_cm_m * Fsf - p.rear_axle_to_cm_m * Fsr)
-            / p.body_pitch_inertia_kgm2,
+            -(p.front_axle_to_cm_m * Fsf - p.rear_axle_to_cm_m * Fsr) / p.body_pitch_inertia_kgm2,
             (Fsf - Ftf) / p.wheelset_mass_kg,
             (Fsr - Ftr) / p.wheelset_mass_kg,
         ]
         # generalised forces of the total tyre forces of the wheels on the span
         Ft_on = [(self.Ft0[0] + Ftf) * on[0], (self.Ft0[1] + Ftr) * on[1]]
         qdd = self.inv_modal_mass * (Ft_on @ S) - self.omega2 * y[:N]
-        return np.concatenate((y[N:2 * N], qdd, y[2 * N + _NV:], acc))
+        return np.concatenate((y[N : 2 * N], qdd, y[2 * N + _NV :], acc))
 
     def initial_state(self):
         """Static equilibrium at t = 0: beam at rest and undeformed, every spring at
@@ -307,14 +307,22 @@ class _HalfCarSystem:
         if self.road_profile is not None:
             zw = -self.road_profile(self.x0)  # wheel follows the elevation, down +
             theta = (zw[0] - zw[1]) / self.p.axle_spacing_m
-            y0[2 * self.N:2 * self.N + _NV] = [
-                zw[0] - self.p.front_axle_to_cm_m * theta, theta, zw[0], zw[1]]
+            y0[2 * self.N : 2 * self.N + _NV] = [zw[0] - self.p.front_axle_to_cm_m * theta, theta, zw[0], zw[1]]
         return y0
 
 
-def halfcar_on_beam(speed_kmh, n_modes=16, rtol=1e-10, atol=1e-10, t_end_s=None,
-                    dt_out_s=1e-3, params=TABLE1, road_profile=None, road_slope=None,
-                    method="DOP853"):
+def halfcar_on_beam(
+    speed_kmh,
+    n_modes=16,
+    rtol=1e-10,
+    atol=1e-10,
+    t_end_s=None,
+    dt_out_s=1e-3,
+    params=TABLE1,
+    road_profile=None,
+    road_slope=None,
+    method="DOP853",
+):
     """Half car crossing the simply supported beam: coupled modal ODE, solve_ivp.
 
     The vehicle starts in static equilibrium with its FRONT axle at the bridge
@@ -364,8 +372,7 @@ def halfcar_on_beam(speed_kmh, n_modes=16, rtol=1e-10, atol=1e-10, t_end_s=None,
     events = sys_.event_times_s()
     if t_end_s is None:
         t_end_s = events[-1]
-    breaks = np.unique(np.concatenate([[0.0], events[(events > 0.0) & (events < t_end_s)],
-                                       [t_end_s]]))
+    breaks = np.unique(np.concatenate([[0.0], events[(events > 0.0) & (events < t_end_s)], [t_end_s]]))
     t_out = np.append(np.arange(0.0, t_end_s, dt_out_s), t_end_s)
     t_out = t_out[np.concatenate([np.diff(t_out) > 1e-12 * t_end_s, [True]])]
     y_out = np.empty((t_out.size, 2 * n_modes + 2 * _NV))
@@ -375,8 +382,7 @@ def halfcar_on_beam(speed_kmh, n_modes=16, rtol=1e-10, atol=1e-10, t_end_s=None,
     for ta, tb in zip(breaks[:-1], breaks[1:]):
         xm = sys_.axle_positions_m(0.5 * (ta + tb))
         on = tuple(bool(o) for o in (xm > 0.0) & (xm < params.span_m))
-        sol = solve_ivp(sys_.rhs, (ta, tb), y, method=method, rtol=rtol, atol=atol,
-                        dense_output=True, args=(on,))
+        sol = solve_ivp(sys_.rhs, (ta, tb), y, method=method, rtol=rtol, atol=atol, dense_output=True, args=(on,))
         if not sol.success:
             raise RuntimeError(sol.message)
         sel = (t_out >= ta) & (t_out <= tb)  # a break time keeps the later piece's value
@@ -394,10 +400,10 @@ def halfcar_on_beam(speed_kmh, n_modes=16, rtol=1e-10, atol=1e-10, t_end_s=None,
         "axle_positions_m": sys_.axle_positions_m(t_out),
         "body_heave_m": y_out[:, 2 * N],
         "body_pitch_rad": y_out[:, 2 * N + 1],
-        "wheelset_heave_m": y_out[:, 2 * N + 2:2 * N + 4],
-        "vehicle_velocities": y_out[:, 2 * N + _NV:],
+        "wheelset_heave_m": y_out[:, 2 * N + 2 : 2 * N + 4],
+        "vehicle_velocities": y_out[:, 2 * N + _NV :],
         "modal_displacements_m": y_out[:, :N],
-        "modal_velocities_mps": y_out[:, N:2 * N],
+        "modal_velocities_mps": y_out[:, N : 2 * N],
         "event_times_s": events,
         "static_wheel_loads_n": sys_.Ft0.copy(),
     }

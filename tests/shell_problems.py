@@ -1,7 +1,8 @@
 """Verification problems for the shell and beam elements (pure NumPy builders).
 
 Each builder returns a :class:`Problem`: mesh, section, supports, loads, the
-quantity to measure and its literature reference (``docs/references.md``).  Nothing here imports tivbi at module level; :func:`make_model`
+quantity to measure and its literature reference (``docs/references.md``).
+Nothing here imports tivbi at module level; :func:`make_model`
 turns a problem into a ``tivbi.fem.Model``.
 
 Conventions
@@ -15,6 +16,7 @@ Conventions
   rotations about the two axes lying in the plane are fixed (e.g. plane ``x = 0``:
   ``ux, ry, rz``).
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass, field
@@ -41,16 +43,16 @@ class Problem:
     """A verification problem: mesh + supports + loads + what to measure."""
 
     name: str
-    nodes: np.ndarray                      # (n, 3)
-    section: dict                          # ShellSection / BeamSection kwargs
-    quads: np.ndarray | None = None        # (e, 4) shell connectivity
-    lines: np.ndarray | None = None        # (e, 2) beam connectivity
-    up: tuple = (0.0, 0.0, 1.0)            # beam orientation vector
+    nodes: np.ndarray  # (n, 3)
+    section: dict  # ShellSection / BeamSection kwargs
+    quads: np.ndarray | None = None  # (e, 4) shell connectivity
+    lines: np.ndarray | None = None  # (e, 2) beam connectivity
+    up: tuple = (0.0, 0.0, 1.0)  # beam orientation vector
     fixed: list = field(default_factory=list)  # [(node_ids, dof names)]
-    loads: np.ndarray | None = None        # (n, 6)
+    loads: np.ndarray | None = None  # (n, 6)
     probe_nodes: np.ndarray | None = None  # nodes whose displacement is measured
-    probe_dir: np.ndarray | None = None    # (3,) unit vector: measured direction
-    reference: object = None               # float (static) or array (frequencies)
+    probe_dir: np.ndarray | None = None  # (3,) unit vector: measured direction
+    reference: object = None  # float (static) or array (frequencies)
     meta: dict = field(default_factory=dict)
 
     @property
@@ -104,10 +106,10 @@ def quad_shape(xi: np.ndarray, eta: np.ndarray) -> np.ndarray:
 
 def _quad_jacobian_vectors(nodes: np.ndarray, quads: np.ndarray):
     """dX/dxi and dX/deta at the 2x2 Gauss points: two arrays (e, 4, 3)."""
-    X = nodes[quads]                                   # (e, 4, 3)
-    xi = _GAUSS[:, 0][:, None]                         # (g, 1)
+    X = nodes[quads]  # (e, 4, 3)
+    xi = _GAUSS[:, 0][:, None]  # (g, 1)
     eta = _GAUSS[:, 1][:, None]
-    dN_dxi = 0.25 * _CORNERS[:, 0] * (1.0 + _CORNERS[:, 1] * eta)   # (g, 4)
+    dN_dxi = 0.25 * _CORNERS[:, 0] * (1.0 + _CORNERS[:, 1] * eta)  # (g, 4)
     dN_deta = 0.25 * _CORNERS[:, 1] * (1.0 + _CORNERS[:, 0] * xi)
     Xxi = np.einsum("ga,ead->egd", dN_dxi, X)
     Xeta = np.einsum("ga,ead->egd", dN_deta, X)
@@ -140,9 +142,9 @@ def consistent_pressure_loads(nodes: np.ndarray, quads: np.ndarray, traction) ->
     """
     traction = np.asarray(traction, dtype=float)
     Xxi, Xeta = _quad_jacobian_vectors(nodes, quads)
-    dA = np.linalg.norm(np.cross(Xxi, Xeta), axis=-1)            # (e, g)
-    N = quad_shape(_GAUSS[:, 0], _GAUSS[:, 1])                   # (g, 4)
-    w = np.einsum("eg,ga->ea", dA, N)                            # (e, 4)
+    dA = np.linalg.norm(np.cross(Xxi, Xeta), axis=-1)  # (e, g)
+    N = quad_shape(_GAUSS[:, 0], _GAUSS[:, 1])  # (g, 4)
+    w = np.einsum("eg,ga->ea", dA, N)  # (e, 4)
     loads = np.zeros((len(nodes), 6))
     np.add.at(loads[:, :3], quads.ravel(), w.ravel()[:, None] * traction[None, :])
     return loads
@@ -161,8 +163,7 @@ def distort_interior(s, t, i, j, nx, ny, fraction=0.3, seed=0):
 # ------------------------------------------------------------------ obstacle course
 
 
-def scordelis_lo(n: int = 16, distort: float = 0.0, seed: int = 2024,
-                 diaphragm_rx: bool = False) -> Problem:
+def scordelis_lo(n: int = 16, distort: float = 0.0, seed: int = 2024, diaphragm_rx: bool = False) -> Problem:
     """Scordelis–Lo roof, quarter model, ``n x n`` elements.
 
     Cylinder axis along x, R = 25, x in [0, 25] (x = 0: mid-length symmetry
@@ -195,10 +196,14 @@ def scordelis_lo(n: int = 16, distort: float = 0.0, seed: int = 2024,
     probe = np.array([node_id(n, 0, n)])
     return Problem(
         name=f"scordelis_lo_{n}x{n}" + ("_distorted" if distort else ""),
-        nodes=nodes, quads=quads,
+        nodes=nodes,
+        quads=quads,
         section=dict(E=4.32e8, nu=0.0, t=0.25, rho=1.0),
-        fixed=fixed, loads=loads, probe_nodes=probe,
-        probe_dir=np.array([0.0, 0.0, -1.0]), reference=0.3024,
+        fixed=fixed,
+        loads=loads,
+        probe_nodes=probe,
+        probe_dir=np.array([0.0, 0.0, -1.0]),
+        reference=0.3024,
         meta=dict(area=half_len * R * phi),
     )
 
@@ -220,7 +225,7 @@ def pinched_cylinder(n: int = 32, diaphragm_rx: bool = False) -> Problem:
     x = half_len * s
     th = 0.5 * np.pi * t
     nodes = np.column_stack([x, R * np.sin(th), R * np.cos(th)])
-    nodes[j == n, 2] = 0.0            # exactly on the z = 0 plane
+    nodes[j == n, 2] = 0.0  # exactly on the z = 0 plane
     load_node = node_id(n, 0, 0)
     loads = np.zeros((len(nodes), 6))
     loads[load_node, 2] = -0.25
@@ -232,10 +237,15 @@ def pinched_cylinder(n: int = 32, diaphragm_rx: bool = False) -> Problem:
         (np.flatnonzero(i == n), diaphragm),
     ]
     return Problem(
-        name=f"pinched_cylinder_{n}x{n}", nodes=nodes, quads=quads,
+        name=f"pinched_cylinder_{n}x{n}",
+        nodes=nodes,
+        quads=quads,
         section=dict(E=3.0e6, nu=0.3, t=t_sh, rho=1.0),
-        fixed=fixed, loads=loads, probe_nodes=np.array([load_node]),
-        probe_dir=np.array([0.0, 0.0, -1.0]), reference=1.8249e-5,
+        fixed=fixed,
+        loads=loads,
+        probe_nodes=np.array([load_node]),
+        probe_dir=np.array([0.0, 0.0, -1.0]),
+        reference=1.8249e-5,
     )
 
 
@@ -258,11 +268,10 @@ def pinched_hemisphere(n: int = 16) -> Problem:
     s, t, quads, i, j = grid(n, n)
     ph = 0.5 * np.pi * s
     lat = np.deg2rad(72.0) * t
-    nodes = np.column_stack([R * np.cos(lat) * np.cos(ph), R * np.cos(lat) * np.sin(ph),
-                             R * np.sin(lat)])
-    nodes[i == n, 0] = 0.0            # exactly on the x = 0 plane
-    a = node_id(n, 0, 0)              # (R, 0, 0)
-    b = node_id(n, n, 0)              # (0, R, 0)
+    nodes = np.column_stack([R * np.cos(lat) * np.cos(ph), R * np.cos(lat) * np.sin(ph), R * np.sin(lat)])
+    nodes[i == n, 0] = 0.0  # exactly on the x = 0 plane
+    a = node_id(n, 0, 0)  # (R, 0, 0)
+    b = node_id(n, n, 0)  # (0, R, 0)
     loads = np.zeros((len(nodes), 6))
     loads[a, 0] = 1.0
     loads[b, 1] = -1.0
@@ -272,10 +281,15 @@ def pinched_hemisphere(n: int = 16) -> Problem:
         (np.array([node_id(n, n // 2, 0)]), ("uz",)),
     ]
     return Problem(
-        name=f"pinched_hemisphere_{n}x{n}", nodes=nodes, quads=quads,
+        name=f"pinched_hemisphere_{n}x{n}",
+        nodes=nodes,
+        quads=quads,
         section=dict(E=6.825e7, nu=0.3, t=0.04, rho=1.0),
-        fixed=fixed, loads=loads, probe_nodes=np.array([a]),
-        probe_dir=np.array([1.0, 0.0, 0.0]), reference=0.094,
+        fixed=fixed,
+        loads=loads,
+        probe_nodes=np.array([a]),
+        probe_dir=np.array([1.0, 0.0, 0.0]),
+        reference=0.094,
         meta=dict(second_load_node=b),
     )
 
@@ -309,14 +323,19 @@ def twisted_beam(nx: int = 12, ny: int = 2, load: str = "in-plane") -> Problem:
         direction, ref = np.array([0.0, 1.0, 0.0]), 1.754e-3
     else:
         raise ValueError(load)
-    nodes[tip, 1] = 0.0               # tip section lies exactly in the x-z plane
+    nodes[tip, 1] = 0.0  # tip section lies exactly in the x-z plane
     loads = np.zeros((len(nodes), 6))
     loads[tip, :3] = share[:, None] * direction[None, :]
     fixed = [(np.flatnonzero(i == 0), DOF_NAMES)]
     return Problem(
-        name=f"twisted_beam_{nx}x{ny}_{load}", nodes=nodes, quads=quads,
+        name=f"twisted_beam_{nx}x{ny}_{load}",
+        nodes=nodes,
+        quads=quads,
         section=dict(E=29.0e6, nu=0.22, t=0.32, rho=1.0),
-        fixed=fixed, loads=loads, probe_nodes=tip, probe_dir=direction,
+        fixed=fixed,
+        loads=loads,
+        probe_nodes=tip,
+        probe_dir=direction,
         reference=ref,
     )
 
@@ -331,16 +350,24 @@ PLATE_SS_THICK_HZ = np.array([45.897, 109.44, 109.44, 167.89])
 PLATE_CANTILEVER_HZ = np.array([0.421, 1.029, 2.582, 3.306, 3.753])
 
 
-def leissa_ss_plate_hz(m: int, n: int, t: float, a: float = 10.0, E: float = 200e9,
-                       nu: float = 0.3, rho: float = 8000.0) -> float:
+def leissa_ss_plate_hz(
+    m: int, n: int, t: float, a: float = 10.0, E: float = 200e9, nu: float = 0.3, rho: float = 8000.0
+) -> float:
     """Kirchhoff simply supported square plate: (pi/2)((m^2+n^2)/a^2) sqrt(D/(rho t))."""
     D = E * t**3 / (12.0 * (1.0 - nu**2))
     return 0.5 * np.pi * (m * m + n * n) / a**2 * np.sqrt(D / (rho * t))
 
 
-def mindlin_ss_plate_hz(m: int, n: int, t: float, a: float = 10.0, E: float = 200e9,
-                        nu: float = 0.3, rho: float = 8000.0,
-                        kappa: float = np.pi**2 / 12.0) -> float:
+def mindlin_ss_plate_hz(
+    m: int,
+    n: int,
+    t: float,
+    a: float = 10.0,
+    E: float = 200e9,
+    nu: float = 0.3,
+    rho: float = 8000.0,
+    kappa: float = np.pi**2 / 12.0,
+) -> float:
     """Mindlin (shear + rotary inertia) frequency of the hard simply supported
     square plate, lowest (flexural) root of the 2x2 frequency determinant."""
     G = E / (2.0 * (1.0 + nu))
@@ -387,24 +414,31 @@ def square_plate(n: int, t: float, support: str) -> Problem:
         ref = PLATE_CANTILEVER_HZ
     else:
         raise ValueError(support)
-    return Problem(name=f"plate_{support}_t{t}_{n}x{n}", nodes=nodes, quads=quads,
-                   section=section, fixed=fixed, reference=np.asarray(ref, float))
+    return Problem(
+        name=f"plate_{support}_t{t}_{n}x{n}",
+        nodes=nodes,
+        quads=quads,
+        section=section,
+        fixed=fixed,
+        reference=np.asarray(ref, float),
+    )
 
 
 # -------------------------------------------------------------------------- beams
 
 #: slender steel beam: r = sqrt(I/A) = 1 cm on 20 m, so shear deformation and
 #: rotary inertia change the first 3 frequencies by < 1e-4 (Euler–Bernoulli holds)
-BEAM = dict(L=20.0, E=210.0e9, G=80.77e9, A=1.0e-2, Iy=1.0e-6, Iz=4.0e-6, J=5.0e-6,
-            rho=7850.0)
+BEAM = dict(L=20.0, E=210.0e9, G=80.77e9, A=1.0e-2, Iy=1.0e-6, Iz=4.0e-6, J=5.0e-6, rho=7850.0)
 
 #: cantilever eigenvalues beta_n L (cos b cosh b = -1)
-CANTILEVER_BETA_L = np.array([1.8751040687119611, 4.6940911329741746, 7.8547574382376126,
-                              10.995540734875467, 14.137168391046471])
+CANTILEVER_BETA_L = np.array(
+    [1.8751040687119611, 4.6940911329741746, 7.8547574382376126, 10.995540734875467, 14.137168391046471]
+)
 
 
-def eb_beam_hz(support: str, EI: float, n_modes: int = 3, L: float = BEAM["L"],
-               rhoA: float = BEAM["rho"] * BEAM["A"]) -> np.ndarray:
+def eb_beam_hz(
+    support: str, EI: float, n_modes: int = 3, L: float = BEAM["L"], rhoA: float = BEAM["rho"] * BEAM["A"]
+) -> np.ndarray:
     """Euler–Bernoulli bending frequencies (Hz) of a uniform beam."""
     if support == "ss":
         bl = np.pi * np.arange(1, n_modes + 1)
@@ -447,11 +481,20 @@ def straight_beam(support: str, n_el: int = 20, plane: str | None = None) -> Pro
         ref = eb_beam_hz(support, BEAM["E"] * BEAM["Iy"])
     elif plane == "xy":
         ref = eb_beam_hz(support, BEAM["E"] * BEAM["Iz"])
-    else:   # first 6 of both planes, sorted: deflection uz (Iy) and uy (Iz)
-        ref = np.sort(np.concatenate([eb_beam_hz(support, BEAM["E"] * BEAM["Iy"], 5),
-                                      eb_beam_hz(support, BEAM["E"] * BEAM["Iz"], 5)]))[:6]
-    return Problem(name=f"beam_{support}_{plane or '3d'}_{n_el}", nodes=nodes,
-                   lines=lines, section=section, fixed=fixed, reference=ref)
+    else:  # first 6 of both planes, sorted: deflection uz (Iy) and uy (Iz)
+        ref = np.sort(
+            np.concatenate(
+                [eb_beam_hz(support, BEAM["E"] * BEAM["Iy"], 5), eb_beam_hz(support, BEAM["E"] * BEAM["Iz"], 5)]
+            )
+        )[:6]
+    return Problem(
+        name=f"beam_{support}_{plane or '3d'}_{n_el}",
+        nodes=nodes,
+        lines=lines,
+        section=section,
+        fixed=fixed,
+        reference=ref,
+    )
 
 
 # ------------------------------------------------------------------- patch tests
@@ -463,12 +506,19 @@ def macneal_patch(rotate: np.ndarray | None = None):
     Returns ``(nodes, quads, boundary, interior)``; nodes lie in the x-y plane,
     or, with ``rotate`` (3x3 orthogonal), in the rotated plane ``X = Q x``.
     """
-    xy = np.array([
-        [0.00, 0.00], [0.24, 0.00], [0.24, 0.12], [0.00, 0.12],   # boundary corners
-        [0.04, 0.02], [0.18, 0.03], [0.16, 0.08], [0.08, 0.08],   # interior
-    ])
-    quads = np.array([[0, 1, 5, 4], [1, 2, 6, 5], [2, 3, 7, 6], [3, 0, 4, 7],
-                      [4, 5, 6, 7]], dtype=np.int64)
+    xy = np.array(
+        [
+            [0.00, 0.00],
+            [0.24, 0.00],
+            [0.24, 0.12],
+            [0.00, 0.12],  # boundary corners
+            [0.04, 0.02],
+            [0.18, 0.03],
+            [0.16, 0.08],
+            [0.08, 0.08],  # interior
+        ]
+    )
+    quads = np.array([[0, 1, 5, 4], [1, 2, 6, 5], [2, 3, 7, 6], [3, 0, 4, 7], [4, 5, 6, 7]], dtype=np.int64)
     nodes = np.column_stack([xy, np.zeros(len(xy))])
     if rotate is not None:
         nodes = nodes @ np.asarray(rotate).T
@@ -498,8 +548,7 @@ def rigid_body_modes(nodes: np.ndarray, center=None) -> np.ndarray:
     return modes
 
 
-def cylinder_patch(n: int = 4, R: float = 1.0, length: float = 1.0,
-                   angle: float = np.deg2rad(60.0)):
+def cylinder_patch(n: int = 4, R: float = 1.0, length: float = 1.0, angle: float = np.deg2rad(60.0)):
     """Curved n x n patch of a cylinder (axis x), nodes and quads."""
     s, t, quads, i, j = grid(n, n)
     th = angle * (t - 0.5)

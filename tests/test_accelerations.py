@@ -1,5 +1,6 @@
 """Deck and vehicle accelerations recorded by the integrators, against the Fryba
 closed form (second derivative of its modal series) and between methods."""
+
 import numpy as np
 import pytest
 import reference_vbi as ref
@@ -19,9 +20,18 @@ def _fryba_midspan_acceleration(v, t, n_modes):
 
 def test_midspan_acceleration_of_a_moving_force_matches_fryba_three_mode_series_within_2pc():
     v = 0.2 * 2.0 * ref.first_frequency_hz(L, EI, MASS) * L
-    c = case("validation-halfcar", vehicle="moving-force", speed_kmh=3.6 * v,
-             fields={"bridge.element_m": 0.5, "analysis.n_modes": 5, "analysis.static_correction": False,
-                     "analysis.dt_s": 2e-4, "analysis.free_vibration_s": 0.3})
+    c = case(
+        "validation-halfcar",
+        vehicle="moving-force",
+        speed_kmh=3.6 * v,
+        fields={
+            "bridge.element_m": 0.5,
+            "analysis.n_modes": 5,
+            "analysis.static_correction": False,
+            "analysis.dt_s": 2e-4,
+            "analysis.free_vibration_s": 0.3,
+        },
+    )
     r = simulate_case(c, "modal")
     # the beam's 5 lowest modes: bending 1, 2, 3 and two axial ones (no mid-span motion)
     bending = ref.beam_circular_frequencies_rps(L, EI, MASS, 3) / (2 * np.pi)

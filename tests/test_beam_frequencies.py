@@ -11,11 +11,11 @@ f_n = (beta_n L)^2 / (2 pi L^2) sqrt(EI / (rho A)); beta_n L = n pi (simply
 supported), 1.8751, 4.6941, 7.8548, 10.9955 (cantilever).  Axial and torsional modes lie
 above 40 Hz, far from the bending modes (0.07-4 Hz).
 """
+
 from __future__ import annotations
 
 import numpy as np
 import pytest
-
 import shell_problems as sp
 
 
@@ -29,16 +29,17 @@ def _frequencies(p, k):
 
 def _report(record_property, label, f, ref):
     ratio = f / ref
-    print(f"\n[beam] {label}: computed {np.round(f, 5).tolist()} Hz, "
-          f"EB {np.round(ref, 5).tolist()}, ratios {np.round(ratio, 6).tolist()}")
+    print(
+        f"\n[beam] {label}: computed {np.round(f, 5).tolist()} Hz, "
+        f"EB {np.round(ref, 5).tolist()}, ratios {np.round(ratio, 6).tolist()}"
+    )
     record_property("ratios", ",".join(f"{r:.7f}" for r in ratio))
     return ratio
 
 
 @pytest.mark.parametrize("plane,dof", [("xz", 2), ("xy", 1)], ids=["xz_Iy_uz", "xy_Iz_uy"])
 @pytest.mark.parametrize("support", ["ss", "cantilever"])
-def test_beam_20_elements_first_3_frequencies_within_0p5pct_of_euler_bernoulli(
-        record_property, support, plane, dof):
+def test_beam_20_elements_first_3_frequencies_within_0p5pct_of_euler_bernoulli(record_property, support, plane, dof):
     p = sp.straight_beam(support, 20, plane)
     f, shapes = _frequencies(p, 3)
     ratio = _report(record_property, f"{support} beam, plane {plane}", f, p.reference)
@@ -50,8 +51,7 @@ def test_beam_20_elements_first_3_frequencies_within_0p5pct_of_euler_bernoulli(
 
 
 @pytest.mark.parametrize("support", ["ss", "cantilever"])
-def test_3d_beam_20_elements_first_6_frequencies_both_planes_within_0p5pct(
-        record_property, support):
+def test_3d_beam_20_elements_first_6_frequencies_both_planes_within_0p5pct(record_property, support):
     """Full 3-D beam: the first 6 modes are bending modes of the two planes
     (Iz = 4 Iy, so the planes' frequencies differ by a factor 2): modes 1-4 of
     the soft plane (uz) and 1-2 of the stiff plane (uy), interleaved."""

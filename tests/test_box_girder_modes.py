@@ -4,6 +4,7 @@ Paper (Chen et al. 2025) Table 3, ANSYS SHELL181 at 0.5 m: 4.84 Hz 1st symmetric
 vertical bending, 12.92 Hz 1st antisymmetric vertical bending, 12.94 Hz
 bending-torsion coupling. Here: the preset at its default mesh (h = 0.5 m).
 """
+
 from __future__ import annotations
 
 import numpy as np
@@ -14,7 +15,7 @@ from tivbi.modal import midspan_deflection, modal_table
 from tivbi.presets import Stiffeners, build_bridge
 
 SPAN = 30.0
-LOAD = 1.0e5          # N
+LOAD = 1.0e5  # N
 
 
 class Solved:
@@ -58,12 +59,13 @@ def beam_estimate_hz(girder, n_modes=2):
 
 # ---- Table 3 -------------------------------------------------------------------------
 
+
 def test_table3_mode1_symmetric_vertical_bending_within_3pct_of_4p84hz(corrugated):
     k = corrugated.kinds[0]
     assert (k.kind, k.symmetry, k.half_waves) == ("vertical bending", "symmetric", 1)
     assert k.label == "1st symmetric vertical bending"
     assert corrugated.f[0] == pytest.approx(4.84, rel=0.03)
-    assert corrugated.f[0] == pytest.approx(4.851, abs=0.005)          # measured at calibration
+    assert corrugated.f[0] == pytest.approx(4.851, abs=0.005)  # measured at calibration
 
 
 def test_table3_mode2_antisymmetric_vertical_bending_within_8pct_of_12p92hz(corrugated):
@@ -82,7 +84,7 @@ def test_table3_mode3_first_torsion_the_papers_bending_torsion_within_8pct_of_12
     assert k.shares["torsion"] >= 0.9 and 0.0 < k.shares["lateral"] <= 0.05
     assert corrugated.f[2] == pytest.approx(12.94, rel=0.08)
     assert corrugated.f[2] == pytest.approx(12.963, abs=0.01)
-    assert corrugated.f[1] < corrugated.f[2]                            # the paper's order
+    assert corrugated.f[1] < corrugated.f[2]  # the paper's order
 
 
 def test_effective_mass_of_mode1_within_5pct_of_sine_beam_with_diaphragms(corrugated):
@@ -93,8 +95,8 @@ def test_effective_mass_of_mode1_within_5pct_of_sine_beam_with_diaphragms(corrug
     m_d = p.diaphragm_mass * th / th.sum()
     phi = np.sin(np.pi * x / SPAN)
     gamma = 2 * p.mass_per_length * SPAN / np.pi + np.sum(m_d * phi)
-    modal_mass = p.mass_per_length * SPAN / 2 + np.sum(m_d * phi ** 2)
-    fraction = gamma ** 2 / modal_mass / t.reference_mass[2]             # 0.742 by hand
+    modal_mass = p.mass_per_length * SPAN / 2 + np.sum(m_d * phi**2)
+    fraction = gamma**2 / modal_mass / t.reference_mass[2]  # 0.742 by hand
     assert t.effective_mass_fraction[0, 2] == pytest.approx(fraction, rel=0.05)
     # total mass = the lumped masses; every column of fractions sums to <= 1
     lumped = corrugated.bridge.model.mass(lumped=True).diagonal().reshape(-1, 6)[:, 0].sum()
@@ -106,33 +108,39 @@ def test_effective_mass_of_mode1_within_5pct_of_sine_beam_with_diaphragms(corrug
 
 # ---- beam theory -----------------------------------------------------------------------
 
+
 def test_timoshenko_f1_f2_within_10pct_of_shell_model(corrugated):
     beam = beam_estimate_hz(corrugated.bridge.girder)
     np.testing.assert_allclose(corrugated.f[:2], beam, rtol=0.10)
-    np.testing.assert_allclose(beam, [4.93, 13.29], atol=0.01)          # hand values of the estimate
+    np.testing.assert_allclose(beam, [4.93, 13.29], atol=0.01)  # hand values of the estimate
 
 
 def test_midspan_web_load_deflection_within_10pct_of_timoshenko(corrugated):
     shell = midspan_deflection(corrugated.bridge.model, SPAN / 2, LOAD)
     beam = timoshenko_midspan_deflection(beam_properties(corrugated.bridge.girder), SPAN, LOAD)
     assert shell == pytest.approx(beam, rel=0.10)
-    assert shell == pytest.approx(0.624e-3, rel=0.01)                   # measured, m
+    assert shell == pytest.approx(0.624e-3, rel=0.01)  # measured, m
 
 
 def test_flat_web_has_higher_f2_over_f1_than_corrugated_as_the_beam_estimate(corrugated, flat_web):
-    assert [k.label for k in flat_web.kinds[:2]] == ["1st symmetric vertical bending",
-                                                     "1st antisymmetric vertical bending"]
+    assert [k.label for k in flat_web.kinds[:2]] == [
+        "1st symmetric vertical bending",
+        "1st antisymmetric vertical bending",
+    ]
     shell_gain = (flat_web.f[1] / flat_web.f[0]) / (corrugated.f[1] / corrugated.f[0]) - 1.0
     b_flat, b_corr = beam_estimate_hz(flat_web.bridge.girder), beam_estimate_hz(corrugated.bridge.girder)
     beam_gain = (b_flat[1] / b_flat[0]) / (b_corr[1] / b_corr[0]) - 1.0
     assert shell_gain > 0.0
-    assert shell_gain == pytest.approx(beam_gain, abs=0.01)              # within 1 percentage point
+    assert shell_gain == pytest.approx(beam_gain, abs=0.01)  # within 1 percentage point
     # and its webs shorten the deflection (paper: 4.2 % less dynamic deflection)
-    ratio = midspan_deflection(flat_web.bridge.model, SPAN / 2, LOAD) / midspan_deflection(corrugated.bridge.model, SPAN / 2, LOAD)
+    ratio = midspan_deflection(flat_web.bridge.model, SPAN / 2, LOAD) / midspan_deflection(
+        corrugated.bridge.model, SPAN / 2, LOAD
+    )
     assert ratio == pytest.approx(0.950, abs=0.01)
 
 
 # ---- variants ------------------------------------------------------------------------------
+
 
 @pytest.mark.parametrize("name", ["flat_web", "steel_bottom"])
 def test_stiffened_variants_first_four_modes_are_global(name, request):
@@ -144,7 +152,9 @@ def test_stiffened_variants_first_four_modes_are_global(name, request):
 
 def test_steel_bottom_midspan_deflection_within_2pct_of_corrugated(corrugated, steel_bottom):
     # the paper's equivalence: equal mid-span static deflection (20 mm plate, 2.6 m, ribs)
-    ratio = midspan_deflection(steel_bottom.bridge.model, SPAN / 2, LOAD) / midspan_deflection(corrugated.bridge.model, SPAN / 2, LOAD)
+    ratio = midspan_deflection(steel_bottom.bridge.model, SPAN / 2, LOAD) / midspan_deflection(
+        corrugated.bridge.model, SPAN / 2, LOAD
+    )
     assert ratio == pytest.approx(1.0, abs=0.02)
     assert steel_bottom.bridge.girder.height == 2.6
     assert steel_bottom.bridge.mesh.sections["bottom_slab"].t == 0.020

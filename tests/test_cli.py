@@ -1,4 +1,5 @@
 """The tivbi command: a run end to end, and bad input exiting with status 2."""
+
 import json
 import re
 import subprocess
@@ -22,12 +23,32 @@ def test_version_and_help_exit_zero_and_name_every_command():
 
 def test_run_writes_summary_results_plots_and_series_with_consistent_numbers(tmp_path, capsys):
     out = tmp_path / "run"
-    rc = main(["run", "--preset", "validation-halfcar", "--speed", "120", "--set", "bridge.element_m=1.0",
-               "--frames", "5", "--out", str(out)])
+    rc = main(
+        [
+            "run",
+            "--preset",
+            "validation-halfcar",
+            "--speed",
+            "120",
+            "--set",
+            "bridge.element_m=1.0",
+            "--frames",
+            "5",
+            "--out",
+            str(out),
+        ]
+    )
     assert rc == 0
     summary = json.loads((out / "summary.json").read_text())
-    for key in ("impact_factor", "max_dynamic_deflection_m", "max_static_deflection_m", "frequencies_hz",
-                "method", "inputs", "versions"):
+    for key in (
+        "impact_factor",
+        "max_dynamic_deflection_m",
+        "max_static_deflection_m",
+        "frequencies_hz",
+        "method",
+        "inputs",
+        "versions",
+    ):
         assert key in summary
     assert summary["inputs"]["vehicles"][0]["speed_kmh"] == 120.0
     with h5py.File(out / "results.h5") as f:
@@ -45,15 +66,18 @@ def test_run_writes_summary_results_plots_and_series_with_consistent_numbers(tmp
     assert f"{summary['impact_factor']:.4f}" in printed
 
 
-@pytest.mark.parametrize("argv,field", [
-    (["run", "--speed", "-5"], "speed_kmh"),
-    (["run", "--preset", "no-such-case"], "no-such-case"),
-    (["run", "missing.toml"], "missing.toml"),
-    (["run", "--method", "rk4"], "method"),
-    (["run", "--set", "analysis.dt=0.1"], "unknown field"),
-    (["study", "no-such-study"], "no-such-study"),
-    (["plot", "no-such-folder"], "summary.csv"),
-])
+@pytest.mark.parametrize(
+    "argv,field",
+    [
+        (["run", "--speed", "-5"], "speed_kmh"),
+        (["run", "--preset", "no-such-case"], "no-such-case"),
+        (["run", "missing.toml"], "missing.toml"),
+        (["run", "--method", "rk4"], "method"),
+        (["run", "--set", "analysis.dt=0.1"], "unknown field"),
+        (["study", "no-such-study"], "no-such-study"),
+        (["plot", "no-such-folder"], "summary.csv"),
+    ],
+)
 def test_bad_input_exits_2_with_a_message_naming_the_field(argv, field, capsys):
     assert main(argv) == 2
     err = capsys.readouterr().err
@@ -68,8 +92,22 @@ def test_presets_lists_every_kind(capsys):
 
 
 def test_every_long_phase_prints_a_line_with_its_elapsed_time(tmp_path, capsys):
-    assert main(["run", "--preset", "validation-halfcar", "--set", "bridge.element_m=1.0", "--frames", "2",
-                 "--out", str(tmp_path / "r")]) == 0
+    assert (
+        main(
+            [
+                "run",
+                "--preset",
+                "validation-halfcar",
+                "--set",
+                "bridge.element_m=1.0",
+                "--frames",
+                "2",
+                "--out",
+                str(tmp_path / "r"),
+            ]
+        )
+        == 0
+    )
     err = capsys.readouterr().err
     for phase in ("assembling K", "lowest modes", "factorising K", "static influence surfaces", "full-field snapshots"):
         assert re.search(rf"tivbi: +[^\n]*{phase}[^\n]*: \d+\.\d s", err), phase

@@ -5,6 +5,7 @@ The paper's bridge: span 30 m (98.43 ft), first vertical bending frequency
 (JTG D60) and 0.25 (Japan), "close to 0.3" for the US, Canadian and German
 codes, and 0.2 / 0.4 (shear / moment) for EN 1991-2.
 """
+
 from __future__ import annotations
 
 import math
@@ -33,12 +34,17 @@ def test_jtg_d60_at_4p84hz_is_0p1767_ln_f_minus_0p0157_equal_0p263():
     assert round(jtg_d60_2015(4.84), 2) == 0.26  # the paper's value
 
 
-@pytest.mark.parametrize("frequency_hz,expected", [
-    (0.5, 0.05), (1.4999, 0.05),                     # f < 1.5 Hz
-    (1.5, 0.1767 * math.log(1.5) - 0.0157),          # 0.05595 at the lower end of the formula
-    (14.0, 0.1767 * math.log(14.0) - 0.0157),        # 0.45058 at the upper end
-    (14.0001, 0.45), (40.0, 0.45),                   # f > 14 Hz
-])
+@pytest.mark.parametrize(
+    "frequency_hz,expected",
+    [
+        (0.5, 0.05),
+        (1.4999, 0.05),  # f < 1.5 Hz
+        (1.5, 0.1767 * math.log(1.5) - 0.0157),  # 0.05595 at the lower end of the formula
+        (14.0, 0.1767 * math.log(14.0) - 0.0157),  # 0.45058 at the upper end
+        (14.0001, 0.45),
+        (40.0, 0.45),  # f > 14 Hz
+    ],
+)
 def test_jtg_d60_range_boundaries_at_1p5_and_14hz(frequency_hz, expected):
     assert jtg_d60_2015(frequency_hz) == pytest.approx(expected, rel=1e-12)
 
@@ -104,20 +110,23 @@ def test_design_code_table_for_the_paper_bridge_matches_hand_values():
         assert code and clause and 0.0 <= value <= 1.0
 
 
-@pytest.mark.parametrize("call,message", [
-    (lambda: jtg_d60_2015(0.0), r"frequency_hz = 0.0: must be a finite number > 0, in Hz"),
-    (lambda: jtg_d60_2015(float("nan")), r"frequency_hz = nan: must be a finite number > 0, in Hz"),
-    (lambda: japan_jra(-30.0), r"span_m = -30.0: must be a finite number > 0, in m"),
-    (lambda: japan_jra(30.0, "timber"), r"bridge_type = 'timber': must be one of steel, rc, pc"),
-    (lambda: japan_jra(30.0, "rc", "X"), r"load = 'X': must be one of T, L"),
-    (lambda: aashto_lrfd_2012("bearings"), r"case = 'bearings': must be one of deck-joints, fatigue, other"),
-    (lambda: aashto_standard(float("inf")), r"span_m = inf: must be a finite number > 0, in m"),
-    (lambda: ohbdc_1991(0), r"axles = 0: must be a whole number of axles >= 1"),
-    (lambda: ohbdc_1991(2.5), r"axles = 2.5: must be a whole number of axles >= 1"),
-    (lambda: ohbdc_1991(True), r"axles = True: must be a whole number of axles >= 1"),
-    (lambda: din_1072("thirty"), r"span_m = 'thirty': must be a finite number > 0, in m"),
-    (lambda: en_1991_2_as_quoted("torsion"), r"effect = 'torsion': must be one of shear, moment"),
-])
+@pytest.mark.parametrize(
+    "call,message",
+    [
+        (lambda: jtg_d60_2015(0.0), r"frequency_hz = 0.0: must be a finite number > 0, in Hz"),
+        (lambda: jtg_d60_2015(float("nan")), r"frequency_hz = nan: must be a finite number > 0, in Hz"),
+        (lambda: japan_jra(-30.0), r"span_m = -30.0: must be a finite number > 0, in m"),
+        (lambda: japan_jra(30.0, "timber"), r"bridge_type = 'timber': must be one of steel, rc, pc"),
+        (lambda: japan_jra(30.0, "rc", "X"), r"load = 'X': must be one of T, L"),
+        (lambda: aashto_lrfd_2012("bearings"), r"case = 'bearings': must be one of deck-joints, fatigue, other"),
+        (lambda: aashto_standard(float("inf")), r"span_m = inf: must be a finite number > 0, in m"),
+        (lambda: ohbdc_1991(0), r"axles = 0: must be a whole number of axles >= 1"),
+        (lambda: ohbdc_1991(2.5), r"axles = 2.5: must be a whole number of axles >= 1"),
+        (lambda: ohbdc_1991(True), r"axles = True: must be a whole number of axles >= 1"),
+        (lambda: din_1072("thirty"), r"span_m = 'thirty': must be a finite number > 0, in m"),
+        (lambda: en_1991_2_as_quoted("torsion"), r"effect = 'torsion': must be one of shear, moment"),
+    ],
+)
 def test_bad_code_inputs_raise_value_error_naming_field_value_and_accepted(call, message):
     with pytest.raises(ValueError, match=message):
         call()
@@ -133,12 +142,15 @@ def test_tivbi_codes_prints_the_paper_bridge_table(capsys):
     assert "0.263" in out and "0.250" in out
 
 
-@pytest.mark.parametrize("argv,message", [
-    (["--span-m", "-1"], "--span-m = '-1': must be a span length in m, > 0"),
-    (["--frequency-hz", "abc"], "--frequency-hz = 'abc': must be a frequency in Hz, > 0"),
-    (["--axles", "2.5"], "--axles = '2.5': must be a whole number of axles >= 1"),
-    (["--axles", "0"], "--axles = '0': must be a whole number of axles >= 1"),
-])
+@pytest.mark.parametrize(
+    "argv,message",
+    [
+        (["--span-m", "-1"], "--span-m = '-1': must be a span length in m, > 0"),
+        (["--frequency-hz", "abc"], "--frequency-hz = 'abc': must be a frequency in Hz, > 0"),
+        (["--axles", "2.5"], "--axles = '2.5': must be a whole number of axles >= 1"),
+        (["--axles", "0"], "--axles = '0': must be a whole number of axles >= 1"),
+    ],
+)
 def test_tivbi_codes_bad_input_exits_2_naming_option_value_and_range(argv, message, capsys):
     assert main(["codes", *argv]) == 2
     assert message in capsys.readouterr().err

@@ -1,12 +1,12 @@
 """Element and assembly checks: symmetry, rigid-body modes, patch tests,
 matrix-free operator, determinism, singular-model errors and mass totals."""
+
 from __future__ import annotations
 
 import re
 
 import numpy as np
 import pytest
-
 import shell_problems as sp
 
 E, NU = 1.0e6, 0.25
@@ -14,6 +14,7 @@ E, NU = 1.0e6, 0.25
 
 def _fem():
     from tivbi import fem
+
     return fem
 
 
@@ -50,12 +51,19 @@ def _mixed_geometry(flat=False, seed=7):
     t = t + np.where(interior, rng.uniform(-0.25, 0.25, t.shape) / ny, 0.0)
     z = np.zeros_like(s) if flat else np.where(interior, rng.uniform(-0.05, 0.05, s.shape), 0.0)
     nodes = np.column_stack([2.0 * s, 1.5 * t, z])
-    beams = np.array([[sp.node_id(nx, a, 0), sp.node_id(nx, a + 1, 0)] for a in range(nx)]
-                     + [[sp.node_id(nx, 2, b), sp.node_id(nx, 2, b + 1)] for b in range(ny)],
-                     dtype=np.int64)
-    trusses = np.array([[sp.node_id(nx, 0, 0), sp.node_id(nx, 1, 1)],
-                        [sp.node_id(nx, 3, 1), sp.node_id(nx, 4, 3)],
-                        [sp.node_id(nx, 0, 3), sp.node_id(nx, 2, 0)]], dtype=np.int64)
+    beams = np.array(
+        [[sp.node_id(nx, a, 0), sp.node_id(nx, a + 1, 0)] for a in range(nx)]
+        + [[sp.node_id(nx, 2, b), sp.node_id(nx, 2, b + 1)] for b in range(ny)],
+        dtype=np.int64,
+    )
+    trusses = np.array(
+        [
+            [sp.node_id(nx, 0, 0), sp.node_id(nx, 1, 1)],
+            [sp.node_id(nx, 3, 1), sp.node_id(nx, 4, 3)],
+            [sp.node_id(nx, 0, 3), sp.node_id(nx, 2, 0)],
+        ],
+        dtype=np.int64,
+    )
     half = len(quads) // 2
     return nodes, quads[:half], quads[half:], beams, trusses
 
@@ -120,7 +128,7 @@ def test_free_single_shell_element_has_exactly_6_zero_energy_modes(nodes):
     n_zero, ev, residual = _zero_energy_check(nodes, np.array([[0, 1, 2, 3]]), t=0.1)
     print(f"\n[element] free element: eigenvalues 1-8 / max {np.array2string(ev, precision=2)}")
     assert n_zero == 6
-    assert ev[6] >= 1e-8                       # no near-mechanism either
+    assert ev[6] >= 1e-8  # no near-mechanism either
     assert residual <= 1e-12
 
 
@@ -144,7 +152,7 @@ def _patch_solve(rotate, field):
     unconstrained K, return (computed, exact) interior values."""
     nodes, quads, boundary, interior = sp.macneal_patch(rotate)
     Q = np.eye(3) if rotate is None else rotate
-    local = nodes @ Q                 # local plane coordinates (x, y, 0)
+    local = nodes @ Q  # local plane coordinates (x, y, 0)
     x, y = local[:, 0], local[:, 1]
     U = np.zeros((len(nodes), 6))
     if field == "membrane":
@@ -178,7 +186,7 @@ def test_membrane_patch_constant_strain_interior_exact_to_1e_10(rotate):
     err_r = np.abs(got[:, 3:] - exact[:, 3:]).max() / np.abs(U[:, 3:]).max()
     print(f"\n[patch] membrane: rel. error translations {err_u:.2e}, rotations {err_r:.2e}")
     assert err_u <= 1e-10
-    assert err_r <= 1e-10          # drilling rotation = the membrane's rigid rotation
+    assert err_r <= 1e-10  # drilling rotation = the membrane's rigid rotation
 
 
 @pytest.mark.parametrize("rotate", [None, Q3D], ids=["xy_plane", "rotated_3d"])
@@ -230,13 +238,12 @@ def _sparse_parts(A):
 
 def test_two_assemblies_are_bit_identical():
     a, b = _mixed_model(), _mixed_model()
-    for get in (lambda m: m.stiffness(), lambda m: m.mass(lumped=False),
-                lambda m: m.mass(lumped=True)):
+    for get in (lambda m: m.stiffness(), lambda m: m.mass(lumped=False), lambda m: m.mass(lumped=True)):
         A1, A2, A3 = get(a), get(b), get(a)
         p1, p2, p3 = _sparse_parts(A1), _sparse_parts(A2), _sparse_parts(A3)
         for x1, x2, x3 in zip(p1, p2, p3):
-            assert np.array_equal(x1, x2)        # two models
-            assert np.array_equal(x1, x3)        # same model, assembled again
+            assert np.array_equal(x1, x2)  # two models
+            assert np.array_equal(x1, x3)  # same model, assembled again
 
 
 # ------------------------------------------------------------ singular models
@@ -270,8 +277,7 @@ def test_too_few_supports_raises_naming_rotation_about_x():
     x = np.linspace(0.0, 10.0, 6)
     nodes = np.column_stack([x, 0 * x, 0 * x])
     m = fem.Model(nodes)
-    m.add_beams(np.column_stack([np.arange(5), np.arange(1, 6)]),
-                fem.BeamSection(**MIXED["beam"]), up=(0, 0, 1))
+    m.add_beams(np.column_stack([np.arange(5), np.arange(1, 6)]), fem.BeamSection(**MIXED["beam"]), up=(0, 0, 1))
     m.fix(np.array([0, 5]), dofs=("ux", "uy", "uz"))
     loads = np.zeros((6, 6))
     loads[2, 2] = -1.0e3
@@ -305,10 +311,12 @@ def test_mass_translational_totals_equal_rho_t_area_plus_rho_A_L_to_1e_12(lumped
     M = m.mass(lumped=lumped)
     sa, sb, b, tr = MIXED["shell_a"], MIXED["shell_b"], MIXED["beam"], MIXED["truss"]
     length = lambda lines: np.linalg.norm(nodes[lines[:, 1]] - nodes[lines[:, 0]], axis=1).sum()
-    expected = (sa["rho"] * sa["t"] * sp.quad_areas(nodes, qa).sum()
-                + sb["rho"] * sb["t"] * sp.quad_areas(nodes, qb).sum()
-                + b["rho"] * b["A"] * length(beams)
-                + tr["rho"] * tr["A"] * length(trusses))
+    expected = (
+        sa["rho"] * sa["t"] * sp.quad_areas(nodes, qa).sum()
+        + sb["rho"] * sb["t"] * sp.quad_areas(nodes, qb).sum()
+        + b["rho"] * b["A"] * length(beams)
+        + tr["rho"] * tr["A"] * length(trusses)
+    )
     n = len(nodes)
     for d in range(3):
         e = np.zeros((n, 6))
@@ -342,8 +350,10 @@ def test_lumped_mass_is_diagonal_with_positive_rotary_inertia():
     corner_area = (2.0 / 4) * (2.0 / 4) / 4
     assert diag[:, :3].min() >= 0.99 * rho * t * corner_area
     assert diag[:, 3:].min() >= 1e-6 * rho * t**3 / 12.0 * corner_area
-    print(f"\n[mass] lumped rotary inertia per node: min {diag[:, 3:].min():.3e}, "
-          f"rho t^3/12 x corner area = {rho * t**3 / 12.0 * corner_area:.3e}")
+    print(
+        f"\n[mass] lumped rotary inertia per node: min {diag[:, 3:].min():.3e}, "
+        f"rho t^3/12 x corner area = {rho * t**3 / 12.0 * corner_area:.3e}"
+    )
 
 
 # ---------------------------------------------------------------------- springs

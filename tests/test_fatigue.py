@@ -6,6 +6,7 @@ it. While the stack has >= 3 points and X >= Y: if Y contains the starting point
 a half cycle and drop its first point (the next point becomes S); otherwise count Y as one
 cycle and drop both its points. At the end every remaining range is a half cycle.
 """
+
 from __future__ import annotations
 
 import math
@@ -58,8 +59,17 @@ H1_ROWS = sorted([(40.0, 40.0, 1.0), (100.0, 50.0, 0.5), (150.0, 25.0, 0.5), (13
 #   end: halves 9 (mean 0.5), 8 (mean 0), 6 (mean 1)
 # Totals 3: 0.5, 4: 1.5, 6: 0.5, 8: 1.0, 9: 0.5 cycles, ASTM's tabulated result.
 H2_MPA = [10.0 * v for v in (-2, 1, -3, 5, -1, 3, -4, 4, -2)]
-H2_ROWS = sorted([(30.0, -5.0, 0.5), (40.0, -10.0, 0.5), (40.0, 10.0, 1.0), (80.0, 10.0, 0.5), (90.0, 5.0, 0.5),
-                  (80.0, 0.0, 0.5), (60.0, 10.0, 0.5)])
+H2_ROWS = sorted(
+    [
+        (30.0, -5.0, 0.5),
+        (40.0, -10.0, 0.5),
+        (40.0, 10.0, 1.0),
+        (80.0, 10.0, 0.5),
+        (90.0, 5.0, 0.5),
+        (80.0, 0.0, 0.5),
+        (60.0, 10.0, 0.5),
+    ]
+)
 
 
 @pytest.mark.parametrize("history_mpa, rows", [(H1_MPA, H1_ROWS), (H2_MPA, H2_ROWS)], ids=["H1", "ASTM-example"])
@@ -90,12 +100,15 @@ def test_rainflow_missing_package_names_it(monkeypatch):
         rainflow_cycles([0.0, 1.0, 0.0])
 
 
-@pytest.mark.parametrize("bad, message", [
-    ([1.0], r"stress_pa: shape \(1,\)"),
-    ([[0.0, 1.0], [2.0, 3.0]], r"stress_pa: shape \(2, 2\)"),
-    ([0.0, math.nan, 1.0], r"stress_pa\[1\] = nan"),
-    ("abc", r"stress_pa = 'abc'"),
-])
+@pytest.mark.parametrize(
+    "bad, message",
+    [
+        ([1.0], r"stress_pa: shape \(1,\)"),
+        ([[0.0, 1.0], [2.0, 3.0]], r"stress_pa: shape \(2, 2\)"),
+        ([0.0, math.nan, 1.0], r"stress_pa\[1\] = nan"),
+        ("abc", r"stress_pa = 'abc'"),
+    ],
+)
 def test_rainflow_rejects_bad_histories(bad, message):
     with pytest.raises(InputError, match=message):
         rainflow_cycles(bad)
@@ -109,18 +122,26 @@ def test_rainflow_rejects_bad_histories(bad, message):
 #   0.5 x  30 MPa (L..D, m = 5): N = 5e6 (52.3132/30)^5 = 8.0616e7    -> 0.5 / N = 6.2022301e-9
 #   1.0 x  20 MPa (< L):         no damage
 #   D = 1.8131007e-6 (551 541 such blocks to failure)
-HAND_CYCLES = Cycles(ranges_pa=np.array([100.0, 80.0, 40.0, 30.0, 20.0]) * MPA, means_pa=np.zeros(5),
-                     counts=np.array([1.0, 0.5, 1.0, 0.5, 1.0]))
+HAND_CYCLES = Cycles(
+    ranges_pa=np.array([100.0, 80.0, 40.0, 30.0, 20.0]) * MPA,
+    means_pa=np.zeros(5),
+    counts=np.array([1.0, 0.5, 1.0, 0.5, 1.0]),
+)
 
 
 def test_miner_damage_hand_computed_category_71_no_partial_factors():
     d_c = 71.0
     d_d = (2.0 / 5.0) ** (1.0 / 3.0) * d_c
-    expected = (1.0 / (2e6 * (d_c / 100.0) ** 3) + 0.5 / (2e6 * (d_c / 80.0) ** 3)
-                + 1.0 / (5e6 * (d_d / 40.0) ** 5) + 0.5 / (5e6 * (d_d / 30.0) ** 5))
+    expected = (
+        1.0 / (2e6 * (d_c / 100.0) ** 3)
+        + 0.5 / (2e6 * (d_c / 80.0) ** 3)
+        + 1.0 / (5e6 * (d_d / 40.0) ** 5)
+        + 0.5 / (5e6 * (d_d / 30.0) ** 5)
+    )
     assert expected == pytest.approx(1.8131006738e-6, rel=1e-10)
-    assert miner_damage(HAND_CYCLES, DetailCategory(71), gamma_ff=1.0, gamma_mf=1.0) == pytest.approx(expected,
-                                                                                                        rel=1e-12)
+    assert miner_damage(HAND_CYCLES, DetailCategory(71), gamma_ff=1.0, gamma_mf=1.0) == pytest.approx(
+        expected, rel=1e-12
+    )
     assert miner_damage(HAND_CYCLES, 71, gamma_mf=1.0) == pytest.approx(expected, rel=1e-12)
 
 
@@ -134,18 +155,24 @@ def test_miner_damage_hand_computed_category_71_no_partial_factors():
 def test_miner_damage_hand_computed_with_partial_factors():
     c = 71.0 / 1.35
     d = (2.0 / 5.0) ** (1.0 / 3.0) * 71.0 / 1.35
-    expected = (1.0 / (2e6 * (c / 110.0) ** 3) + 0.5 / (2e6 * (c / 88.0) ** 3) + 1.0 / (2e6 * (c / 44.0) ** 3)
-                + 0.5 / (5e6 * (d / 33.0) ** 5) + 1.0 / (5e6 * (d / 22.0) ** 5))
+    expected = (
+        1.0 / (2e6 * (c / 110.0) ** 3)
+        + 0.5 / (2e6 * (c / 88.0) ** 3)
+        + 1.0 / (2e6 * (c / 44.0) ** 3)
+        + 0.5 / (5e6 * (d / 33.0) ** 5)
+        + 1.0 / (5e6 * (d / 22.0) ** 5)
+    )
     assert expected == pytest.approx(6.0953531074e-6, rel=1e-10)
-    assert miner_damage(HAND_CYCLES, DetailCategory(71), gamma_ff=1.1, gamma_mf=1.35) == pytest.approx(expected,
-                                                                                                         rel=1e-12)
+    assert miner_damage(HAND_CYCLES, DetailCategory(71), gamma_ff=1.1, gamma_mf=1.35) == pytest.approx(
+        expected, rel=1e-12
+    )
     # gamma_Mf defaults to 1.35, gamma_Ff to 1.0
     assert miner_damage(HAND_CYCLES, 71, gamma_ff=1.1) == pytest.approx(expected, rel=1e-12)
 
 
 def test_sn_curve_knees_and_cut_off():
     cat = DetailCategory(90)
-    assert cat.delta_sigma_d_pa / cat.delta_sigma_c_pa == pytest.approx(0.737, abs=5e-4)   # EN 1993-1-9 Fig. 7.1
+    assert cat.delta_sigma_d_pa / cat.delta_sigma_c_pa == pytest.approx(0.737, abs=5e-4)  # EN 1993-1-9 Fig. 7.1
     assert cat.delta_sigma_l_pa / cat.delta_sigma_d_pa == pytest.approx(0.549, abs=5e-4)
     f = dict(gamma_ff=1.0, gamma_mf=1.0)
     assert endurance_cycles(90e6, cat, **f) == pytest.approx(2e6, rel=1e-12)
@@ -172,8 +199,7 @@ def test_fatigue_report_spectrum_damage_and_crossings_for_hand_counted_history()
     np.testing.assert_array_equal(r.bin_counts, expected_counts)
     # all five ranges are above Delta_sigma_D = 52.31 MPa except 40 MPa (m = 5 branch)
     d_d = (2.0 / 5.0) ** (1.0 / 3.0) * 71.0
-    expected = (1.0 / (5e6 * (d_d / 40.0) ** 5)
-                + sum(0.5 / (2e6 * (71.0 / s) ** 3) for s in (80.0, 100.0, 130.0, 150.0)))
+    expected = 1.0 / (5e6 * (d_d / 40.0) ** 5) + sum(0.5 / (2e6 * (71.0 / s) ** 3) for s in (80.0, 100.0, 130.0, 150.0))
     assert r.damage_per_crossing == pytest.approx(expected, rel=1e-12)
     assert r.bin_damage.sum() == pytest.approx(expected, rel=1e-12)
     assert r.bin_damage[4] == pytest.approx(1.0 / (5e6 * (d_d / 40.0) ** 5), rel=1e-12)
@@ -183,7 +209,7 @@ def test_fatigue_report_spectrum_damage_and_crossings_for_hand_counted_history()
 
 
 def test_fatigue_report_below_cut_off_is_infinite_life():
-    r = fatigue_report(np.array([0.0, 10.0, 0.0, 5.0]) * MPA, 36)   # Delta_sigma_L/1.35 = 10.7 MPa for 36
+    r = fatigue_report(np.array([0.0, 10.0, 0.0, 5.0]) * MPA, 36)  # Delta_sigma_L/1.35 = 10.7 MPa for 36
     assert r.damage_per_crossing == 0.0 and r.crossings_to_failure == math.inf
     flat = fatigue_report(np.zeros(4), 36)
     assert flat.max_range_pa == 0.0 and flat.bin_counts.tolist() == [0.0]
@@ -230,4 +256,4 @@ def test_cycles_and_ranges_input_checks():
         fatigue_report([0.0, 1e6], 71, bin_width_mpa=0.0)
     c = rainflow_cycles([0.0, 1e6, 0.0])
     with pytest.raises(ValueError):
-        c.ranges_pa[0] = 5.0   # read-only record
+        c.ranges_pa[0] = 5.0  # read-only record

@@ -1,5 +1,6 @@
 """The paper girder under the Table 4 truck's static wheel loads at mid-span:
 shell stresses against beam theory with the section's own properties."""
+
 import numpy as np
 import pytest
 
@@ -45,8 +46,9 @@ def test_bottom_slab_mean_sxx_at_midspan_within_5pc_of_beam_theory(variant):
     area = 0.5 * np.linalg.norm(np.cross(xyz[:, 2] - xyz[:, 0], xyz[:, 3] - xyz[:, 1]), axis=1)
     mean = float(np.sum(s * area) / np.sum(area))
     props = beam_properties(girder)
-    beam = _moment(xl, p, xc) * (props.z_centroid + girder.slab_spacing) / props.I * \
-        girder.bottom_material.E / props.E_ref  # tension in the bottom slab: M (z_c - z_b) / I
+    beam = (
+        _moment(xl, p, xc) * (props.z_centroid + girder.slab_spacing) / props.I * girder.bottom_material.E / props.E_ref
+    )  # tension in the bottom slab: M (z_c - z_b) / I
     assert mean == pytest.approx(beam, rel=0.05)
 
 

@@ -1,5 +1,6 @@
 """Files in and out: --out checked before simulating and replaced as a whole (no stale
 frames, no mixed series after a kill), missing or broken input files named with their field."""
+
 import json
 import os
 import signal
@@ -21,6 +22,7 @@ RUN = ["run", "--preset", "validation-halfcar", "--set", "bridge.element_m=1.0"]
 @pytest.fixture
 def no_simulation(monkeypatch):
     """Fail the test if a run is simulated (the checks must come first)."""
+
     def refuse(*args, **kwargs):
         raise AssertionError("simulated before the input was checked")
 
@@ -28,6 +30,7 @@ def no_simulation(monkeypatch):
 
 
 # ---- 4: --out checked before simulating, replaced as a whole ---------------------------------------------
+
 
 def test_out_under_a_file_is_refused_before_simulating(tmp_path, capsys, no_simulation):
     blocker = tmp_path / "a-file"
@@ -43,8 +46,11 @@ def test_unwritable_out_is_refused_before_simulating(tmp_path, capsys, monkeypat
     locked.chmod(0o500)
     real_access = os.access
     # root may write anywhere: deny as the file system would for another user
-    monkeypatch.setattr(os, "access", lambda p, mode: False if (os.fspath(p) == str(locked) and mode & os.W_OK)
-                        else real_access(p, mode))
+    monkeypatch.setattr(
+        os,
+        "access",
+        lambda p, mode: False if (os.fspath(p) == str(locked) and mode & os.W_OK) else real_access(p, mode),
+    )
     try:
         assert main(RUN + ["--out", str(locked / "run")]) == 2
     finally:
@@ -61,7 +67,7 @@ def test_non_empty_folder_that_is_not_a_run_folder_is_refused_and_left_alone(tmp
     err = capsys.readouterr().err
     assert "--out" in err and "not a tivbi run folder" in err and "summary.json" in err
     assert [p.name for p in home.iterdir()] == ["thesis.tex"]
-    assert [p.name for p in tmp_path.iterdir()] == ["home"]      # no staging folder left beside it
+    assert [p.name for p in tmp_path.iterdir()] == ["home"]  # no staging folder left beside it
 
 
 def test_current_folder_is_refused(tmp_path, capsys, monkeypatch, no_simulation):
@@ -80,12 +86,12 @@ def test_rerun_into_the_same_out_replaces_the_whole_folder(tmp_path, capsys):
     assert len(few) < len(many)
     side = json.loads((out / "vtk" / "bridge.pvd.json").read_text())
     listed = {f for pair in side["files"] for f in pair}
-    assert {p for p in few if p.endswith(".vtu")} == listed          # no stale frames beside the new ones
+    assert {p for p in few if p.endswith(".vtu")} == listed  # no stale frames beside the new ones
     assert not (out / "left-over.txt").exists()
-    assert sorted(p.name for p in tmp_path.iterdir()) == ["run"]    # no staging folders left
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["run"]  # no staging folders left
     assert (out / "summary.json").is_file()
     printed = capsys.readouterr().out
-    assert str(out / "summary.json") in printed                     # the paths printed are the final ones
+    assert str(out / "summary.json") in printed  # the paths printed are the final ones
 
 
 def test_write_series_removes_stale_frames_of_an_earlier_longer_series(tmp_path):
@@ -93,8 +99,10 @@ def test_write_series_removes_stale_frames_of_an_earlier_longer_series(tmp_path)
     from tivbi.pipeline import bridge_of, simulate_case
     from tivbi.presets.cases import case
 
-    r = simulate_case(case("validation-halfcar", speed_kmh=120,
-                           fields={"bridge.element_m": 1.0, "output.snapshot_every": 50}), "modal")
+    r = simulate_case(
+        case("validation-halfcar", speed_kmh=120, fields={"bridge.element_m": 1.0, "output.snapshot_every": 50}),
+        "modal",
+    )
     model = bridge_of(r.case.bridge).model
     write_series(r, model, tmp_path)
     before = sorted(p.name for p in tmp_path.iterdir())
@@ -141,8 +149,8 @@ def test_a_kill_while_writing_leaves_the_old_complete_folder(tmp_path):
     assert proc.returncode == -signal.SIGKILL
     assert sorted(p.name for p in out.iterdir()) == ["bridge.pvd", "summary.json"]
     assert (out / "summary.json").read_text() == "old" and (out / "bridge.pvd").read_text() == "old series"
-    assert len(list(tmp_path.iterdir())) == 2                       # the killed run's hidden staging folder
-    with staged_folder(out) as stage:                               # the next run tidies it away
+    assert len(list(tmp_path.iterdir())) == 2  # the killed run's hidden staging folder
+    with staged_folder(out) as stage:  # the next run tidies it away
         (stage / "summary.json").write_text("newer")
     assert sorted(p.name for p in tmp_path.iterdir()) == ["run"]
     assert (out / "summary.json").read_text() == "newer"
@@ -151,11 +159,11 @@ def test_a_kill_while_writing_leaves_the_old_complete_folder(tmp_path):
 def test_a_kill_between_the_two_renames_is_recovered(tmp_path):
     # where the atomic exchange is unavailable the old folder is renamed aside first
     out = tmp_path / "run"
-    aside = tmp_path / ".run.tivbi-999999999-abc.old"              # a dead process's
+    aside = tmp_path / ".run.tivbi-999999999-abc.old"  # a dead process's
     aside.mkdir()
     (aside / "summary.json").write_text("old")
     with staged_folder(out) as stage:
-        assert (out / "summary.json").read_text() == "old"          # restored before anything else
+        assert (out / "summary.json").read_text() == "old"  # restored before anything else
         (stage / "summary.json").write_text("new")
     assert (out / "summary.json").read_text() == "new"
     assert sorted(p.name for p in tmp_path.iterdir()) == ["run"]
@@ -175,6 +183,7 @@ def test_check_out_folder_accepts_new_empty_and_earlier_run_folders(tmp_path):
 
 # ---- 7: missing and broken input files -------------------------------------------------------------------
 
+
 def test_case_path_that_is_a_folder(tmp_path, capsys):
     assert main(["run", str(tmp_path)]) == 2
     err = capsys.readouterr().err
@@ -189,35 +198,67 @@ def test_case_file_that_is_not_toml_text(tmp_path, capsys):
     assert "case file" in err and str(path) in err and "Traceback" not in err
 
 
-@pytest.mark.parametrize("content,expected", [
-    (None, "no such file"),
-    ("", "empty"),
-    ("x,left,right\n1,x,2\n", "not a CSV table"),
-    ("x,left,right\n0,0\n1,0\n", "3 columns"),
-])
+@pytest.mark.parametrize(
+    "content,expected",
+    [
+        (None, "no such file"),
+        ("", "empty"),
+        ("x,left,right\n1,x,2\n", "not a CSV table"),
+        ("x,left,right\n0,0\n1,0\n", "3 columns"),
+    ],
+)
 def test_measured_profile_problems_name_the_field_and_file(tmp_path, capsys, content, expected):
     path = tmp_path / "profile.csv"
     if content is not None:
         path.write_text(content)
-    assert main(RUN + ["--set", f"roughness.profile_csv={json.dumps(str(path))}", "--frames", "0",
-                       "--out", str(tmp_path / "run")]) == 2
+    assert (
+        main(
+            RUN
+            + [
+                "--set",
+                f"roughness.profile_csv={json.dumps(str(path))}",
+                "--frames",
+                "0",
+                "--out",
+                str(tmp_path / "run"),
+            ]
+        )
+        == 2
+    )
     err = capsys.readouterr().err
     assert "roughness.profile_csv" in err and str(path) in err and expected in err and "Traceback" not in err
     assert not (tmp_path / "run").exists()
 
 
-@pytest.mark.parametrize("content,expected", [
-    (None, "no such file"),
-    (b"", "empty"),
-    (b'<?xml version="1.0"?>\n<VTKFile type="UnstructuredGrid"', "cannot be read as a mesh"),
-    (b"garbage", "cannot be read as a mesh"),
-])
+@pytest.mark.parametrize(
+    "content,expected",
+    [
+        (None, "no such file"),
+        (b"", "empty"),
+        (b'<?xml version="1.0"?>\n<VTKFile type="UnstructuredGrid"', "cannot be read as a mesh"),
+        (b"garbage", "cannot be read as a mesh"),
+    ],
+)
 def test_mesh_file_problems_name_the_field_and_file(tmp_path, capsys, content, expected):
     path = tmp_path / "girder.vtu"
     if content is not None:
         path.write_bytes(content)
-    assert main(RUN + ["--set", "bridge.kind=\"mesh\"", "--set", f"bridge.mesh_path={json.dumps(str(path))}",
-                       "--frames", "0", "--out", str(tmp_path / "run")]) == 2
+    assert (
+        main(
+            RUN
+            + [
+                "--set",
+                'bridge.kind="mesh"',
+                "--set",
+                f"bridge.mesh_path={json.dumps(str(path))}",
+                "--frames",
+                "0",
+                "--out",
+                str(tmp_path / "run"),
+            ]
+        )
+        == 2
+    )
     captured = capsys.readouterr()
     assert "bridge.mesh_path" in captured.err and str(path) in captured.err and expected in captured.err
     assert "Traceback" not in captured.err and "Error: Couldn't" not in captured.out

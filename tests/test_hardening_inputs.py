@@ -1,5 +1,6 @@
 """Bad input caught where it enters (issue: hardened inputs, defects 2, 3, 6, 8, 9):
 each test asserts the CLI exit status 2 and the field named, or the correct result."""
+
 import numpy as np
 import pytest
 
@@ -45,8 +46,10 @@ def test_a_girder_mesh_too_large_for_memory_is_refused_before_meshing(monkeypatc
 # ---- 3: wheels off the deck --------------------------------------------------------
 @pytest.mark.parametrize("lane", [5.0, 50.0])
 def test_a_wheel_running_off_the_deck_edge_is_an_error_naming_lane_y_m(capsys, tmp_path, lane):
-    rc, err = _exit_and_error(capsys, ["run", "--h", "1.0", "--set", f"vehicles.lane_y_m={lane}", "--frames", "0",
-                                       "--out", str(tmp_path / "r")])
+    rc, err = _exit_and_error(
+        capsys,
+        ["run", "--h", "1.0", "--set", f"vehicles.lane_y_m={lane}", "--frames", "0", "--out", str(tmp_path / "r")],
+    )
     assert rc == 2
     assert f"vehicles[0].lane_y_m = {lane:g}" in err and "runs off the deck" in err
 

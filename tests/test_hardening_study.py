@@ -1,6 +1,7 @@
 """Study stores that cannot go stale, corrupt or be shared by accident: run keys over every
 setting, corrupt runs moved aside and recomputed, one writer per folder, bad grids rejected up
 front, finished runs kept when one fails."""
+
 import csv
 import dataclasses
 import os
@@ -53,19 +54,20 @@ def finished(tmp_path_factory):
 
 # ---- 1: the key of a run covers every setting that changes its result ----------------------------------
 
+
 def test_run_key_changes_with_cutoff_version_and_solver_and_is_the_task_key(monkeypatch):
     study = load_study("smoke")
     task = study.tasks()[0]
     assert task.key == run_key(task.case, study.cutoff_hz)
     base = run_key(task.case, 2.0)
-    assert run_key(task.case, 2.0) == base                          # stable
-    assert run_key(task.case, 5.0) != base                          # study cutoff_hz
+    assert run_key(task.case, 2.0) == base  # stable
+    assert run_key(task.case, 5.0) != base  # study cutoff_hz
     assert dataclasses.replace(study, cutoff_hz=5.0).tasks()[0].key == run_key(task.case, 5.0)
     monkeypatch.setattr(tivbi, "__version__", "99.0.0")
-    assert run_key(task.case, 2.0) != base                          # code version
+    assert run_key(task.case, 2.0) != base  # code version
     monkeypatch.undo()
     monkeypatch.setenv("TIVBI_SOLVER", "some-other-backend")
-    assert run_key(task.case, 2.0) != base                          # solver backend
+    assert run_key(task.case, 2.0) != base  # solver backend
     monkeypatch.undo()
     assert run_key(task.case, 2.0) == base
 
@@ -78,10 +80,11 @@ def test_rerun_with_another_cutoff_into_the_same_out_recomputes(finished, tmp_pa
     old = list(csv.DictReader(first.decode().splitlines()))
     assert [r["vehicles.speed_kmh"] for r in new] == [r["vehicles.speed_kmh"] for r in old]
     for a, b in zip(old, new):
-        assert float(a["impact_factor_mean"]) != float(b["impact_factor_mean"])   # not the stored 2 Hz runs
+        assert float(a["impact_factor_mean"]) != float(b["impact_factor_mean"])  # not the stored 2 Hz runs
         # the same simulation, so the deflections agree; only the high-pass cutoff differs
-        assert float(a["max_dynamic_deflection_m_max"]) == pytest.approx(float(b["max_dynamic_deflection_m_max"]),
-                                                                          rel=1e-12)
+        assert float(a["max_dynamic_deflection_m_max"]) == pytest.approx(
+            float(b["max_dynamic_deflection_m_max"]), rel=1e-12
+        )
     study = load_study(again)
     store = RunStore(out)
     for t in study.tasks():
@@ -95,13 +98,14 @@ def test_rerun_with_another_cutoff_into_the_same_out_recomputes(finished, tmp_pa
 
 # ---- 5: corrupt stored runs, one writer per folder ------------------------------------------------------
 
+
 def test_truncated_stored_run_is_named_moved_aside_and_recomputed(finished, tmp_path, capsys):
     path, done, first = finished
     out = tmp_path / "out"
     assert main(["study", str(path), "--out", str(out)]) == 0
     victim = sorted((out / "runs").glob("*.h5"))[0]
     data = victim.read_bytes()
-    victim.write_bytes(data[: len(data) // 3])              # a truncated file
+    victim.write_bytes(data[: len(data) // 3])  # a truncated file
     capsys.readouterr()
     assert main(["study", str(path), "--out", str(out)]) == 0
     err = capsys.readouterr().err
@@ -126,17 +130,17 @@ def test_second_study_on_a_locked_folder_is_refused_naming_the_lock_and_pid(fini
     path, _, _ = finished
     out = tmp_path / "out"
     holder = RunStore(out)
-    other_tmp = out / "runs" / ".abc.h5.xyz.tmp"           # the holder's run being written
+    other_tmp = out / "runs" / ".abc.h5.xyz.tmp"  # the holder's run being written
     other_tmp.write_bytes(b"in progress")
     with holder:
         assert main(["study", str(path), "--out", str(out)]) == 2
         err = capsys.readouterr().err
         assert str(holder.lock_path) in err and f"pid {os.getpid()}" in err and "Traceback" not in err
         assert "--out" in err
-        assert other_tmp.exists()                           # not the second writer's to delete
+        assert other_tmp.exists()  # not the second writer's to delete
         assert not list((out / "runs").glob("*.h5"))
     with pytest.raises(RuntimeError, match="lock"):
-        holder.remove_partial()                             # only the lock holder removes temp files
+        holder.remove_partial()  # only the lock holder removes temp files
     with holder:
         holder.remove_partial()
     assert not other_tmp.exists()
@@ -160,12 +164,16 @@ def test_study_out_must_be_writable_and_not_a_foreign_folder(finished, tmp_path,
 
 # ---- 9: bad grid values fail before any run; finished runs survive a failing one ------------------------
 
-@pytest.mark.parametrize("grid,field,value", [
-    ('"roughness.grade" = ["A", "Z"]', "roughness.grade", "'Z'"),
-    ('"vehicles.speed_kmh" = [40.0, -3.0]', "vehicles.speed_kmh", "-3"),
-    ('"roughness.tracks" = ["2d", "4d"]', "roughness.tracks", "'4d'"),
-    ('"roughness.profile_csv" = ["no-such-profile.csv"]', "roughness.profile_csv", "no-such-profile.csv"),
-])
+
+@pytest.mark.parametrize(
+    "grid,field,value",
+    [
+        ('"roughness.grade" = ["A", "Z"]', "roughness.grade", "'Z'"),
+        ('"vehicles.speed_kmh" = [40.0, -3.0]', "vehicles.speed_kmh", "-3"),
+        ('"roughness.tracks" = ["2d", "4d"]', "roughness.tracks", "'4d'"),
+        ('"roughness.profile_csv" = ["no-such-profile.csv"]', "roughness.profile_csv", "no-such-profile.csv"),
+    ],
+)
 def test_bad_grid_value_fails_before_any_run(tmp_path, capsys, grid, field, value):
     path = study_file(tmp_path, grid=grid)
     out = tmp_path / "out"
@@ -175,13 +183,16 @@ def test_bad_grid_value_fails_before_any_run(tmp_path, capsys, grid, field, valu
     assert not out.exists()
 
 
-@pytest.mark.parametrize("text,field", [
-    ("cutoff_hz = 'two'", "cutoff_hz"),
-    ("cutoff_hz = -1.0", "cutoff_hz"),
-    ("samples = 1.5", "samples"),
-    ("seed0 = -1", "seed0"),
-    ('name = "../escape"', "name"),
-])
+@pytest.mark.parametrize(
+    "text,field",
+    [
+        ("cutoff_hz = 'two'", "cutoff_hz"),
+        ("cutoff_hz = -1.0", "cutoff_hz"),
+        ("samples = 1.5", "samples"),
+        ("seed0 = -1", "seed0"),
+        ('name = "../escape"', "name"),
+    ],
+)
 def test_bad_study_settings_name_the_field(tmp_path, capsys, text, field):
     body = STUDY.format(samples=1, cutoff=2.0, grid='"vehicles.speed_kmh" = [40.0]')
     key = text.split(" = ")[0]

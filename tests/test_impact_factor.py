@@ -7,6 +7,7 @@ first frequency, 4.84 Hz, of known amplitude a. The zero-phase 4th-order
 Butterworth high-pass has |H|^2 = 1 / (1 + (fc/f)^8): 0.99915 at 4.84 Hz for
 fc = 2 Hz, so "highpass" must return a / max(static) within 1 %.
 """
+
 from __future__ import annotations
 
 import math
@@ -113,8 +114,10 @@ def test_jtg_j21_uses_preceding_valley_when_the_peak_ends_the_record():
 def test_auto_cutoff_low_pass_max_equals_static_max_within_1e_minus_6(amplitude_ratio):
     t, dynamic, static = _static_plus_sine(amplitude_ratio)
     r = impact_factor_from_signals(t, dynamic, static, cutoff_hz="auto", bridge_frequency_hz=F1_HZ)
-    print(f"\n[impact] auto: a/Ys = {amplitude_ratio}: cut-off {r.cutoff_hz:.4f} Hz, mu = {r.value:.6f}, "
-          f"residual {r.cutoff_residual_m:.2e} m")
+    print(
+        f"\n[impact] auto: a/Ys = {amplitude_ratio}: cut-off {r.cutoff_hz:.4f} Hz, mu = {r.value:.6f}, "
+        f"residual {r.cutoff_residual_m:.2e} m"
+    )
     assert r.cutoff_rule == "auto"
     assert 0.2 < r.cutoff_hz < 0.9 * F1_HZ
     assert abs(r.lowpass_m.max() - static.max()) < 1e-6 * STATIC_MAX_M
@@ -165,24 +168,30 @@ def _bad(**changes):
     return kwargs
 
 
-@pytest.mark.parametrize("changes,message", [
-    (dict(method="fft"), r"method = 'fft': must be one of highpass, definition, jtg-j21"),
-    (dict(dynamic_m=np.zeros(10)), r"dynamic_m: shape \(10,\); must match t's shape"),
-    (dict(static_m=np.zeros((2, 50))), r"static_m: shape \(2, 50\); must be 1-D"),
-    (dict(t=[0.0, 1.0]), r"t: shape \(2,\); must be 1-D with at least 3 samples"),
-    (dict(dynamic_m=np.r_[np.nan, np.zeros(99)]), r"dynamic_m\[0\] = nan: all samples must be finite"),
-    (dict(t=np.r_[0.0, 0.0, np.arange(2, 100) / FS_HZ]), r"t\[0:2\] = \[0.0, 0.0\]: t must be strictly increasing"),
-    (dict(t=np.r_[0.0, np.arange(1, 100) / FS_HZ + 1e-4]), r"t must be uniformly sampled"),
-    (dict(static_m=np.zeros(100)), r"static_m: its maximum is 0.0 m; must be positive"),
-    (dict(cutoff_hz=0.0), r"cutoff_hz = 0.0: must be in \(0, 250\) Hz"),
-    (dict(cutoff_hz=-2.0), r"cutoff_hz = -2.0: must be in \(0, 250\) Hz"),
-    (dict(cutoff_hz=250.0), r"cutoff_hz = 250.0: must be in \(0, 250\) Hz, the Nyquist frequency"),
-    (dict(cutoff_hz="fast"), r"cutoff_hz = 'fast': must be a frequency in Hz or 'auto'"),
-    (dict(order=0), r"order = 0: the Butterworth order must be an integer from 1 to 10"),
-    (dict(cutoff_hz="auto", bridge_frequency_hz=-1.0), r"bridge_frequency_hz = -1.0: must be a positive"),
-    (dict(cutoff_hz="auto", auto_range_hz=(5.0, 1.0)), r"auto_range_hz = \(5.0, 1.0\): must satisfy 0 < low < high"),
-    (dict(cutoff_hz="auto", bridge_frequency_hz=0.2), r"auto_range_hz = .*the scan range ends at 0.18 Hz"),
-])
+@pytest.mark.parametrize(
+    "changes,message",
+    [
+        (dict(method="fft"), r"method = 'fft': must be one of highpass, definition, jtg-j21"),
+        (dict(dynamic_m=np.zeros(10)), r"dynamic_m: shape \(10,\); must match t's shape"),
+        (dict(static_m=np.zeros((2, 50))), r"static_m: shape \(2, 50\); must be 1-D"),
+        (dict(t=[0.0, 1.0]), r"t: shape \(2,\); must be 1-D with at least 3 samples"),
+        (dict(dynamic_m=np.r_[np.nan, np.zeros(99)]), r"dynamic_m\[0\] = nan: all samples must be finite"),
+        (dict(t=np.r_[0.0, 0.0, np.arange(2, 100) / FS_HZ]), r"t\[0:2\] = \[0.0, 0.0\]: t must be strictly increasing"),
+        (dict(t=np.r_[0.0, np.arange(1, 100) / FS_HZ + 1e-4]), r"t must be uniformly sampled"),
+        (dict(static_m=np.zeros(100)), r"static_m: its maximum is 0.0 m; must be positive"),
+        (dict(cutoff_hz=0.0), r"cutoff_hz = 0.0: must be in \(0, 250\) Hz"),
+        (dict(cutoff_hz=-2.0), r"cutoff_hz = -2.0: must be in \(0, 250\) Hz"),
+        (dict(cutoff_hz=250.0), r"cutoff_hz = 250.0: must be in \(0, 250\) Hz, the Nyquist frequency"),
+        (dict(cutoff_hz="fast"), r"cutoff_hz = 'fast': must be a frequency in Hz or 'auto'"),
+        (dict(order=0), r"order = 0: the Butterworth order must be an integer from 1 to 10"),
+        (dict(cutoff_hz="auto", bridge_frequency_hz=-1.0), r"bridge_frequency_hz = -1.0: must be a positive"),
+        (
+            dict(cutoff_hz="auto", auto_range_hz=(5.0, 1.0)),
+            r"auto_range_hz = \(5.0, 1.0\): must satisfy 0 < low < high",
+        ),
+        (dict(cutoff_hz="auto", bridge_frequency_hz=0.2), r"auto_range_hz = .*the scan range ends at 0.18 Hz"),
+    ],
+)
 def test_bad_input_raises_value_error_naming_field_value_and_accepted(changes, message):
     with pytest.raises(ValueError, match=message):
         impact_factor_from_signals(**_bad(**changes))
@@ -194,11 +203,14 @@ def test_jtg_j21_without_oscillation_raises_value_error():
         impact_factor_from_signals(t, static, static, method="jtg-j21")
 
 
-@pytest.mark.parametrize("args,message", [
-    ((np.zeros(10), np.zeros(9), FS_HZ, 2.0), r"dynamic_m, static_m: shapes \(10,\), \(9,\); must be equal"),
-    ((np.zeros(10), np.zeros(10), 0.0, 2.0), r"fs_hz = 0.0: must be a positive sampling frequency in Hz"),
-    ((np.zeros(10), np.zeros(10), FS_HZ, 300.0), r"cutoff_hz = 300.0: must be in \(0, 250\) Hz"),
-])
+@pytest.mark.parametrize(
+    "args,message",
+    [
+        ((np.zeros(10), np.zeros(9), FS_HZ, 2.0), r"dynamic_m, static_m: shapes \(10,\), \(9,\); must be equal"),
+        ((np.zeros(10), np.zeros(10), 0.0, 2.0), r"fs_hz = 0.0: must be a positive sampling frequency in Hz"),
+        ((np.zeros(10), np.zeros(10), FS_HZ, 300.0), r"cutoff_hz = 300.0: must be in \(0, 250\) Hz"),
+    ],
+)
 def test_zero_phase_highpass_bad_input_raises_value_error_naming_field(args, message):
     with pytest.raises(ValueError, match=message):
         zero_phase_highpass(*args)

@@ -1,4 +1,5 @@
 """ParaView series (tivbi.io.vtk) read back with meshio, and the figures of tivbi.io.plots."""
+
 import csv
 import dataclasses
 import io
@@ -15,15 +16,17 @@ import pytest
 from tivbi.fem import Model, ShellSection, TrussSection
 from tivbi.io import plots
 from tivbi.io.vtk import write_series
+from tivbi.pipeline import bridge_of, simulate_case
 from tivbi.presets.cases import case
 from tivbi.response import design_code_table, impact_factor
-from tivbi.pipeline import bridge_of, simulate_case
 
 
 @pytest.fixture(scope="module")
 def run():
-    r = simulate_case(case("validation-halfcar", speed_kmh=120,
-                      fields={"bridge.element_m": 1.0, "output.snapshot_every": 50}), "modal")
+    r = simulate_case(
+        case("validation-halfcar", speed_kmh=120, fields={"bridge.element_m": 1.0, "output.snapshot_every": 50}),
+        "modal",
+    )
     model = bridge_of(r.case.bridge).model
     return r, model
 
@@ -40,6 +43,7 @@ def leftovers(folder):
 
 # ---- VTK series ----------------------------------------------------------------------------------------
 
+
 def test_series_of_a_beam_run_reads_back_with_meshio(run, tmp_path):
     r, model = run
     pvd = write_series(r, model, tmp_path / "out", name="halfcar", scale=1.0)
@@ -51,7 +55,8 @@ def test_series_of_a_beam_run_reads_back_with_meshio(run, tmp_path):
     assert np.all(np.diff(times) > 0)
     assert [part for _, part, _ in sets] == ["0", "1"] * n
     assert sorted(p.name for p in pvd.parent.iterdir()) == sorted(
-        [f for _, _, f in sets] + ["halfcar.pvd", "halfcar.pvd.json"])
+        [f for _, _, f in sets] + ["halfcar.pvd", "halfcar.pvd.json"]
+    )
     assert not leftovers(pvd.parent)
     for k, (t, u) in enumerate(r.snapshots):
         bridge = meshio.read(pvd.parent / sets[2 * k][2])
@@ -91,18 +96,23 @@ def test_series_of_a_shell_deck_has_quads_lines_part_codes_and_wheel_heights(tmp
     u[:, 2] = -0.01
     t = np.array([0.0, 0.1, 0.2])
     result = SimpleNamespace(
-        case=SimpleNamespace(name="synthetic"), method="modal", t_s=t, snapshots=[(0.1, u), (0.2, 2 * u)],
-        wheel_x_m=np.array([[-1.0, 1.5], [0.5, 2.5], [1.5, 4.0]]), wheel_y_m=np.array([-0.5, 0.5]),
+        case=SimpleNamespace(name="synthetic"),
+        method="modal",
+        t_s=t,
+        snapshots=[(0.1, u), (0.2, 2 * u)],
+        wheel_x_m=np.array([[-1.0, 1.5], [0.5, 2.5], [1.5, 4.0]]),
+        wheel_y_m=np.array([-0.5, 0.5]),
         contact_forces_n=np.array([[1e4, 2e4], [1.1e4, 2.1e4], [1.2e4, 2.2e4]]),
-        in_contact=np.ones((3, 2), dtype=bool))
+        in_contact=np.ones((3, 2), dtype=bool),
+    )
     pvd = write_series(result, m, tmp_path, scale=1.0)
     sets = read_pvd(pvd)
     assert [s[0] for s in sets] == [0.1, 0.1, 0.2, 0.2]
     bridge = meshio.read(tmp_path / sets[0][2])
     assert [(c.type, len(c.data)) for c in bridge.cells] == [("quad", 6), ("line", 1)]
-    assert bridge.cell_data["part"][0].tolist() == [0] * 6   # top
-    assert bridge.cell_data["part"][1].tolist() == [5]       # first tag beyond PARTS
-    wheels = meshio.read(tmp_path / sets[3][2])              # snapshot 2 = step 2: one wheel off the deck (x = 4)
+    assert bridge.cell_data["part"][0].tolist() == [0] * 6  # top
+    assert bridge.cell_data["part"][1].tolist() == [5]  # first tag beyond PARTS
+    wheels = meshio.read(tmp_path / sets[3][2])  # snapshot 2 = step 2: one wheel off the deck (x = 4)
     np.testing.assert_allclose(wheels.points, [[1.5, -0.5, 0.5 - 0.02], [4.0, 0.5, 0.5]])
     np.testing.assert_allclose(wheels.point_data["contact_force_n"], [1.2e4, 2.2e4])
     assert json.loads((tmp_path / "bridge.pvd.json").read_text())["part_codes"]["5"] == "strand"
@@ -128,7 +138,7 @@ def test_series_write_is_atomic(run, tmp_path, monkeypatch):
     assert not leftovers(tmp_path)
     after = {p.name: p.read_bytes() for p in tmp_path.iterdir()}
     assert set(after) == set(before) and after[pvd.name] == before[pvd.name]
-    assert after["bridge_0001.vtu"] == before["bridge_0001.vtu"]   # the file that failed kept its old content
+    assert after["bridge_0001.vtu"] == before["bridge_0001.vtu"]  # the file that failed kept its old content
 
 
 def test_series_errors_name_the_field(run, tmp_path):
@@ -156,11 +166,12 @@ def test_automatic_scale_draws_the_peak_displacement_at_3_percent_of_the_model(r
 
 # ---- figures ------------------------------------------------------------------------------------------
 
+
 def check_png(path, min_kb=15):
     assert path.stat().st_size > min_kb * 1024
     image = matplotlib.image.imread(path)[..., :3]
-    assert image.std() > 0.05                          # not blank
-    assert (image.min(axis=2) < 0.9).mean() > 0.01     # more than 1 % of the pixels are drawn
+    assert image.std() > 0.05  # not blank
+    assert (image.min(axis=2) < 0.9).mean() > 0.01  # more than 1 % of the pixels are drawn
     assert not leftovers(path.parent)
     return image
 
@@ -168,10 +179,12 @@ def check_png(path, min_kb=15):
 def test_run_figures(run, tmp_path):
     r, _ = run
     mu = impact_factor(r)
-    for path in (plots.plot_history(r, tmp_path / "history.png"),
-                 plots.plot_history(r, tmp_path / "history_mu.png", impact=mu),
-                 plots.plot_filter(mu, tmp_path / "filter.png"),
-                 plots.plot_contact_forces(r, tmp_path / "forces.png")):
+    for path in (
+        plots.plot_history(r, tmp_path / "history.png"),
+        plots.plot_history(r, tmp_path / "history_mu.png", impact=mu),
+        plots.plot_filter(mu, tmp_path / "filter.png"),
+        plots.plot_contact_forces(r, tmp_path / "forces.png"),
+    ):
         check_png(path)
     with pytest.raises(ValueError, match="impact.method = 'definition'"):
         plots.plot_filter(impact_factor(r, method="definition"), tmp_path / "x.png")
@@ -181,21 +194,37 @@ def summary_rows(**columns):
     """Rows as csv.DictReader reads them from summary.csv, for the product of the condition values."""
     names = list(columns)
     out = io.StringIO()
-    stats = ["n_samples", "impact_factor_mean", "impact_factor_max", "impact_factor_min", "impact_factor_std",
-             "max_dynamic_deflection_m_mean", "max_dynamic_deflection_m_max", "max_static_deflection_m"]
+    stats = [
+        "n_samples",
+        "impact_factor_mean",
+        "impact_factor_max",
+        "impact_factor_min",
+        "impact_factor_std",
+        "max_dynamic_deflection_m_mean",
+        "max_dynamic_deflection_m_max",
+        "max_static_deflection_m",
+    ]
     writer = csv.DictWriter(out, names + stats)
     writer.writeheader()
     for k, values in enumerate(itertools.product(*columns.values())):
         mu = 0.05 + 0.01 * k
-        writer.writerow(dict(zip(names, values), n_samples=10, impact_factor_mean=mu, impact_factor_max=1.4 * mu,
-                             impact_factor_min=0.6 * mu, impact_factor_std=0.1 * mu,
-                             max_dynamic_deflection_m_mean=0.01 * (1 + mu),
-                             max_dynamic_deflection_m_max=0.01 * (1 + 1.4 * mu), max_static_deflection_m=0.01))
+        writer.writerow(
+            dict(
+                zip(names, values),
+                n_samples=10,
+                impact_factor_mean=mu,
+                impact_factor_max=1.4 * mu,
+                impact_factor_min=0.6 * mu,
+                impact_factor_std=0.1 * mu,
+                max_dynamic_deflection_m_mean=0.01 * (1 + mu),
+                max_dynamic_deflection_m_max=0.01 * (1 + 1.4 * mu),
+                max_static_deflection_m=0.01,
+            )
+        )
     return list(csv.DictReader(io.StringIO(out.getvalue())))
 
 
-TABLE6 = {"vehicles.speed_kmh": [20, 40, 60, 80, 100, 120], "roughness.grade": "ABC",
-          "roughness.tracks": ["2d", "3d"]}
+TABLE6 = {"vehicles.speed_kmh": [20, 40, 60, 80, 100, 120], "roughness.grade": "ABC", "roughness.tracks": ["2d", "3d"]}
 TABLE7 = {"bridge.variant": ["corrugated", "flat-web", "steel-bottom"], "vehicles.speed_kmh": [20, 60, 120]}
 
 
@@ -213,9 +242,10 @@ def test_study_figures(tmp_path):
 def test_study_figures_cope_with_missing_columns(tmp_path):
     rows = summary_rows(**{"vehicles.speed_kmh": [20, 60, 120], "roughness.grade": "AB"})  # no tracks column
     image = check_png(plots.plot_speed_curves(rows, tmp_path / "speed.png"))
-    assert image.shape[1] == 8 * plots.DPI                           # one panel
-    check_png(plots.plot_codes(summary_rows(**{"vehicles.speed_kmh": [20, 60]}), design_code_table(),
-                               tmp_path / "codes.png"))              # no grade column: one group
+    assert image.shape[1] == 8 * plots.DPI  # one panel
+    check_png(
+        plots.plot_codes(summary_rows(**{"vehicles.speed_kmh": [20, 60]}), design_code_table(), tmp_path / "codes.png")
+    )  # no grade column: one group
     with pytest.raises(ValueError, match="'roughness.tracks'"):
         plots.plot_2d_vs_3d(rows, tmp_path / "x.png")
     with pytest.raises(ValueError, match="'bridge.variant'"):
@@ -229,8 +259,12 @@ def test_study_figures_cope_with_missing_columns(tmp_path):
 
 def test_paper_figures_makes_what_the_rows_support(tmp_path):
     six = plots.plot_paper_figures(summary_rows(**TABLE6), tmp_path / "t6", design_code_table())
-    assert [p.name for p in six] == ["fig12_impact_vs_speed.png", "fig13_impact_vs_grade.png",
-                                     "fig14_2d_vs_3d.png", "fig17_codes.png"]
+    assert [p.name for p in six] == [
+        "fig12_impact_vs_speed.png",
+        "fig13_impact_vs_grade.png",
+        "fig14_2d_vs_3d.png",
+        "fig17_codes.png",
+    ]
     seven = plots.plot_paper_figures(summary_rows(**TABLE7), tmp_path / "t7")
     assert [p.name for p in seven] == ["fig12_impact_vs_speed.png", "fig15_16_girders.png"]
     for p in six + seven:

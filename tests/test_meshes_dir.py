@@ -1,4 +1,5 @@
 """meshes/: the committed paper meshes equal freshly generated ones (arrays, not bytes)."""
+
 from __future__ import annotations
 
 from pathlib import Path
@@ -19,7 +20,7 @@ def test_committed_mesh_equals_regenerated_paper_mesh(name):
     fresh = mesh_box_girder(paper_girder("corrugated"), h)
     disk = read_mesh(MESHES / name, check=False)
     assert disk.n_dof == fresh.n_dof == dof
-    np.testing.assert_array_equal(disk.nodes, fresh.nodes)            # float64 stored exactly
+    np.testing.assert_array_equal(disk.nodes, fresh.nodes)  # float64 stored exactly
     np.testing.assert_array_equal(disk.quads, fresh.quads)
     np.testing.assert_array_equal(disk.lines, fresh.lines)  # the two draped tendons
     assert len(fresh.lines) > 0
@@ -36,5 +37,5 @@ def test_meshes_readme_lists_every_mesh_file_with_its_dof_count():
     text = (MESHES / "README.md").read_text()
     on_disk = sorted(p.name for p in MESHES.glob("*.vtu"))
     assert on_disk == sorted(FILES)
-    for name, (h, dof) in FILES.items():
+    for name, (_, dof) in FILES.items():
         assert name in text and f"{dof:,}".replace(",", " ") in text

@@ -1,4 +1,5 @@
 """tivbi.modal: mode classification on synthetic shapes, observed order, the CLI commands."""
+
 from __future__ import annotations
 
 import json
@@ -39,8 +40,15 @@ def rotation(b, fit_, theta):
     return u
 
 
-@pytest.mark.parametrize("n, label", [(1, "1st symmetric vertical bending"), (2, "1st antisymmetric vertical bending"),
-                                      (3, "2nd symmetric vertical bending"), (4, "2nd antisymmetric vertical bending")])
+@pytest.mark.parametrize(
+    "n, label",
+    [
+        (1, "1st symmetric vertical bending"),
+        (2, "1st antisymmetric vertical bending"),
+        (3, "2nd symmetric vertical bending"),
+        (4, "2nd antisymmetric vertical bending"),
+    ],
+)
 def test_rigid_vertical_sine_shapes_are_vertical_bending_with_their_half_waves(fit, n, label):
     sf, b = fit
     k = sf.classify(field(b, z=lambda x, y, z: np.sin(n * np.pi * x / L)))
@@ -62,7 +70,7 @@ def test_torsion_with_equal_lateral_energy_is_bending_torsion(fit):
     lat = field(b, y=lambda x, y, z: np.sin(np.pi * x / L))
     e_rot = sf.fit(rot)["energy"]["torsion"]
     e_lat = sf.fit(lat)["energy"]["lateral"]
-    k = sf.classify(rot + np.sqrt(e_rot / e_lat) * lat)                 # 50 % / 50 %
+    k = sf.classify(rot + np.sqrt(e_rot / e_lat) * lat)  # 50 % / 50 %
     assert k.kind == "bending-torsion"
     assert k.shares["torsion"] == pytest.approx(0.5, abs=1e-9) and k.shares["lateral"] == pytest.approx(0.5, abs=1e-9)
 
@@ -76,18 +84,18 @@ def test_web_panel_bulge_is_local_web_and_axial_motion_is_axial(fit):
     x, y, z = b.model.nodes.T
     d = b.girder.slab_spacing
     u = np.zeros((b.model.n_nodes, 6))
-    u[web, 1] = np.sin(np.pi * x[web] / 10.0) * np.sin(np.pi * (z[web] + d) / d)   # out of the web plane
+    u[web, 1] = np.sin(np.pi * x[web] / 10.0) * np.sin(np.pi * (z[web] + d) / d)  # out of the web plane
     k = sf.classify(u)
     assert k.kind == "local web" and k.shares["distortion"] > 0.9 and k.half_waves == 0
     assert sf.classify(field(b, x=lambda x, y, z: np.ones_like(x))).kind == "axial"
 
 
 def test_observed_order_and_richardson_are_exact_for_a_power_law():
-    f = lambda h: 4.8 + 0.3 * h ** 2
+    f = lambda h: 4.8 + 0.3 * h**2
     p, f_inf = observed_order(f(0.5), f(0.25), f(0.125), 2.0)
     assert p == pytest.approx(2.0, abs=1e-12) and f_inf == pytest.approx(4.8, abs=1e-12)
-    assert np.isnan(observed_order(4.9, 4.8, 4.85, 2.0)[0])           # oscillating: no order
-    assert np.isnan(observed_order(4.80, 4.81, 4.83, 2.0)[1])         # differences growing: no limit
+    assert np.isnan(observed_order(4.9, 4.8, 4.85, 2.0)[0])  # oscillating: no order
+    assert np.isnan(observed_order(4.80, 4.81, 4.83, 2.0)[1])  # differences growing: no limit
 
 
 def test_cli_modes_prints_table_writes_vtu_with_unit_shapes_and_png(tmp_path, capsys):
@@ -101,12 +109,12 @@ def test_cli_modes_prints_table_writes_vtu_with_unit_shapes_and_png(tmp_path, ca
     u = vtu.point_data[names[0]]
     assert u.shape == (2212, 3) and np.linalg.norm(u, axis=1).max() == pytest.approx(1.0, abs=1e-12)
     parts = np.concatenate(vtu.cell_data["part"])
-    assert set(parts.tolist()) == {0, 1, 2, 3, 4}                       # top, bottom, web, diaphragm, tendon
+    assert set(parts.tolist()) == {0, 1, 2, 3, 4}  # top, bottom, web, diaphragm, tendon
     rows = json.loads((out / "modes.json").read_text())["modes"]
     assert [r["label"] for r in rows][:2] == ["1st symmetric vertical bending", "1st antisymmetric vertical bending"]
     assert rows[0]["m_z"] == pytest.approx(0.73, abs=0.02)
     img = matplotlib.image.imread(out / "mode_01.png")
-    assert img.shape[:2] == (700, 1200) and img[..., :3].std() > 0.05      # rendered, not blank
+    assert img.shape[:2] == (700, 1200) and img[..., :3].std() > 0.05  # rendered, not blank
 
 
 def test_cli_convergence_writes_table_and_plot(tmp_path, capsys):
@@ -121,13 +129,16 @@ def test_cli_convergence_writes_table_and_plot(tmp_path, capsys):
     assert "observed order p" in (out / "convergence.md").read_text()
 
 
-@pytest.mark.parametrize("argv, text", [
-    (["modes", "--variant", "steel"], "--variant = 'steel'"),
-    (["modes", "--k", "0"], "--k = 0"),
-    (["modes", "--bridge", "nope"], "--bridge = 'nope': must be one of paper"),
-    (["convergence", "--sizes", "1", "0.5", "0.3"], "common ratio"),
-    (["convergence", "--sizes", "1", "-0.5", "0.25"], "element size -0.5"),
-])
+@pytest.mark.parametrize(
+    "argv, text",
+    [
+        (["modes", "--variant", "steel"], "--variant = 'steel'"),
+        (["modes", "--k", "0"], "--k = 0"),
+        (["modes", "--bridge", "nope"], "--bridge = 'nope': must be one of paper"),
+        (["convergence", "--sizes", "1", "0.5", "0.3"], "common ratio"),
+        (["convergence", "--sizes", "1", "-0.5", "0.25"], "element size -0.5"),
+    ],
+)
 def test_cli_bad_input_exits_2_naming_the_value(argv, text, capsys):
     assert main(argv) == 2
     assert text in capsys.readouterr().err
@@ -140,8 +151,16 @@ def test_coarsest_converged_mesh_is_the_first_within_tolerance_of_the_richardson
     mu = 0.10 + 0.02 * h**2  # limit 0.10, order 2
     defl = 2.8e-3 * (1 - 0.05 * h**2)
     values = np.c_[mu, defl]
-    conv = ResponseConvergence(h, np.arange(4), np.zeros(4), np.zeros(4), ("impact_factor", "max_dynamic_deflection_m"),
-                               values, np.array([2.0, 2.0]), np.array([0.10, 2.8e-3]))
+    conv = ResponseConvergence(
+        h,
+        np.arange(4),
+        np.zeros(4),
+        np.zeros(4),
+        ("impact_factor", "max_dynamic_deflection_m"),
+        values,
+        np.array([2.0, 2.0]),
+        np.array([0.10, 2.8e-3]),
+    )
     # h = 1: +20 % and -5 %; h = 0.5: +5 %; h = 0.25: +1.25 % and -0.3 %
     assert coarsest_converged(conv, tol=0.02) == 0.25
     assert coarsest_converged(conv, tol=0.06) == 0.5

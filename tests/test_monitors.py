@@ -1,5 +1,6 @@
 """Stress monitoring points: located on the structure, their linear rows equal the
 model's stress recovery, bad points and components are clear errors."""
+
 import numpy as np
 import pytest
 
@@ -62,6 +63,17 @@ def test_unknown_component_and_a_surface_on_a_truss_are_errors_naming_the_field(
         Case.from_dict({"output": {"stresses": [{"name": "t", "component": "N", "part": "tendon", "surface": "top"}]}})
     with pytest.raises(InputError, match=r"detail_category.*72.0.*160, 140"):
         Case.from_dict({"output": {"stresses": [{"name": "d", "detail_category": 72}]}})
-    rc = main(["run", "--h", "1.0", "--frames", "0", "--out", str(tmp_path / "r"),
-               "--set", 'output.stresses=[{name = "x", x_m = 15.0, component = "von_misses"}]'])
+    rc = main(
+        [
+            "run",
+            "--h",
+            "1.0",
+            "--frames",
+            "0",
+            "--out",
+            str(tmp_path / "r"),
+            "--set",
+            'output.stresses=[{name = "x", x_m = 15.0, component = "von_misses"}]',
+        ]
+    )
     assert rc == 2 and "output.stresses[x].component = 'von_misses'" in capsys.readouterr().err

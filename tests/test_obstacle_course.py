@@ -4,17 +4,17 @@ References: docs/references.md. Each test prints computed /
 reference and records it as a junit property ``ratio``.  The problem set-ups
 (meshes, symmetry supports, loads) are in ``shell_problems.py``.
 """
+
 from __future__ import annotations
 
-from functools import lru_cache
+from functools import cache
 
 import numpy as np
 import pytest
-
 import shell_problems as sp
 
 
-@lru_cache(maxsize=None)
+@cache
 def _solve(builder: str, *args):
     p = getattr(sp, builder)(*args)
     m = sp.make_model(p)
@@ -41,7 +41,7 @@ def _report(record_property, label, value, ratio, ref):
 def test_scordelis_lo_self_weight_total_is_90_times_area_within_0p1pct(distort):
     p = sp.scordelis_lo(16, distort)
     total = p.loads[:, 2].sum()
-    exact_area = 25.0 * 25.0 * np.deg2rad(40.0)          # quarter-model surface
+    exact_area = 25.0 * 25.0 * np.deg2rad(40.0)  # quarter-model surface
     assert np.allclose(p.loads[:, [0, 1, 3, 4, 5]], 0.0)
     # consistent loads add up to 90 x facet area exactly, facets ~ the true surface
     assert total == pytest.approx(-90.0 * sp.quad_areas(p.nodes, p.quads).sum(), rel=1e-13)
@@ -57,7 +57,7 @@ def test_scordelis_lo_distorted_mesh_moves_interior_nodes_up_to_30pct_and_stays_
     d = np.abs(p1.nodes - p0.nodes)
     hx, hs = 25.0 / n, R * np.deg2rad(40.0) / n
     assert d[:, 0].max() <= 0.3 * hx + 1e-12
-    assert d[:, 0].max() >= 0.25 * hx                   # the distortion is real
+    assert d[:, 0].max() >= 0.25 * hx  # the distortion is real
     assert np.hypot(d[:, 1], d[:, 2]).max() <= 0.3 * hs * 1.001
     centroid = p1.nodes[p1.quads].mean(axis=1)
     normal = centroid * np.array([0.0, 1.0, 1.0])
@@ -94,8 +94,9 @@ def test_pinched_hemisphere_16x16_within_3pct_of_0p094(record_property):
 
 
 @pytest.mark.parametrize("nx,ny", [(12, 2), (24, 4)], ids=["12x2", "24x4"])
-@pytest.mark.parametrize("load,ref", [("in-plane", 5.424e-3), ("out-of-plane", 1.754e-3)],
-                         ids=["in-plane_5p424e-3", "out-of-plane_1p754e-3"])
+@pytest.mark.parametrize(
+    "load,ref", [("in-plane", 5.424e-3), ("out-of-plane", 1.754e-3)], ids=["in-plane_5p424e-3", "out-of-plane_1p754e-3"]
+)
 def test_twisted_beam_tip_displacement_along_load_within_3pct(record_property, nx, ny, load, ref):
     value, ratio, pref, _ = _solve("twisted_beam", nx, ny, load)
     assert pref == ref
@@ -111,11 +112,10 @@ def test_pinched_cylinder_32x32_within_5pct_of_1p8249e_5(record_property):
 
 def test_pinched_cylinder_converges_monotonically_8_16_32(record_property):
     ratios = [_solve("pinched_cylinder", n)[1] for n in (8, 16, 32)]
-    print("\n[obstacle] pinched cylinder ratios 8x8, 16x16, 32x32: "
-          + ", ".join(f"{r:.5f}" for r in ratios))
+    print("\n[obstacle] pinched cylinder ratios 8x8, 16x16, 32x32: " + ", ".join(f"{r:.5f}" for r in ratios))
     record_property("ratios", ",".join(f"{r:.6f}" for r in ratios))
     errors = [abs(1.0 - r) for r in ratios]
     steps = np.diff(ratios)
-    assert np.all(steps > 0) or np.all(steps < 0)       # monotone sequence
-    assert errors[0] > errors[1] > errors[2]             # ... towards the reference
+    assert np.all(steps > 0) or np.all(steps < 0)  # monotone sequence
+    assert errors[0] > errors[1] > errors[2]  # ... towards the reference
     assert errors[2] <= 0.05

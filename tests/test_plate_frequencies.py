@@ -19,20 +19,20 @@ kappa = pi^2/12): an element without rotary inertia in its mass converges to
 46.23, 111.16, 111.16, 171.54 Hz (+0.7 %, +1.6 %, +1.6 %, +2.2 %), so the thick
 plate also tests the rotary inertia of the consistent and the lumped mass.
 """
+
 from __future__ import annotations
 
-from functools import lru_cache
+from functools import cache
 
 import numpy as np
 import pytest
-
 import shell_problems as sp
 
 N = 32
 MASS = pytest.mark.parametrize("lumped", [False, True], ids=["consistent", "lumped"])
 
 
-@lru_cache(maxsize=None)
+@cache
 def _modes(n: int, t: float, support: str, k: int, lumped: bool = False):
     p = sp.square_plate(n, t, support)
     m = sp.make_model(p)
@@ -46,8 +46,10 @@ def _modes(n: int, t: float, support: str, k: int, lumped: bool = False):
 
 def _report(record_property, label, f, ref):
     ratio = f / ref
-    print(f"\n[plate] {label}: computed {np.round(f, 4).tolist()} Hz, "
-          f"reference {ref.tolist()}, ratios {np.round(ratio, 5).tolist()}")
+    print(
+        f"\n[plate] {label}: computed {np.round(f, 4).tolist()} Hz, "
+        f"reference {ref.tolist()}, ratios {np.round(ratio, 5).tolist()}"
+    )
     record_property("ratios", ",".join(f"{r:.6f}" for r in ratio))
     return ratio
 
@@ -63,19 +65,18 @@ def test_reference_values_match_plate_theory():
 @MASS
 def test_simply_supported_thin_plate_first_4_modes_within_1pct(record_property, lumped):
     p, _, f, _ = _modes(N, 0.05, "ss", 6, lumped)
-    ref = sp.PLATE_SS_THIN_HZ[:4]                     # 2.377, 5.942, 5.942, 9.507
+    ref = sp.PLATE_SS_THIN_HZ[:4]  # 2.377, 5.942, 5.942, 9.507
     ratio = _report(record_property, f"SS thin plate {N}x{N} lumped={lumped}", f[:4], ref)
     assert np.all(np.abs(ratio - 1.0) <= 0.01)
     # the (1, 2) / (2, 1) pair is repeated on the symmetric mesh
     assert f[2] - f[1] <= 1e-6 * f[1]
-    print(f"[plate] SS thin plate modes 5, 6: {f[4]:.4f}, {f[5]:.4f} Hz "
-          f"(reference 11.884 x2)")
+    print(f"[plate] SS thin plate modes 5, 6: {f[4]:.4f}, {f[5]:.4f} Hz (reference 11.884 x2)")
 
 
 @MASS
 def test_simply_supported_thick_plate_first_4_modes_within_2pct(record_property, lumped):
     p, _, f, _ = _modes(N, 1.0, "ss", 4, lumped)
-    ref = sp.PLATE_SS_THICK_HZ                        # 45.897, 109.44 x2, 167.89
+    ref = sp.PLATE_SS_THICK_HZ  # 45.897, 109.44 x2, 167.89
     ratio = _report(record_property, f"SS thick plate {N}x{N} lumped={lumped}", f, ref)
     assert np.all(np.abs(ratio - 1.0) <= 0.02)
     assert f[2] - f[1] <= 1e-6 * f[1]
@@ -84,7 +85,7 @@ def test_simply_supported_thick_plate_first_4_modes_within_2pct(record_property,
 @MASS
 def test_cantilever_plate_first_5_modes_within_2pct(record_property, lumped):
     p, _, f, _ = _modes(N, 0.05, "cantilever", 5, lumped)
-    ref = sp.PLATE_CANTILEVER_HZ                      # 0.421 1.029 2.582 3.306 3.753
+    ref = sp.PLATE_CANTILEVER_HZ  # 0.421 1.029 2.582 3.306 3.753
     ratio = _report(record_property, f"cantilever plate {N}x{N} lumped={lumped}", f, ref)
     assert np.all(np.abs(ratio - 1.0) <= 0.02)
 

@@ -6,16 +6,16 @@ integration of the same modal equations; the Table 1 half car against statics,
 modal convergence, two moving constant forces (Frýba superposition), equilibrium
 and energy.  Numbers found: docs/reference_vbi.md.
 """
+
 from __future__ import annotations
 
 import dataclasses
-from functools import lru_cache
+from functools import cache
 
 import numpy as np
 import pytest
-from scipy.integrate import solve_ivp
-
 import reference_vbi as ref
+from scipy.integrate import solve_ivp
 
 P = 1.0e5  # N
 BEAM = dict(L_m=32.0, EI_nm2=3.5e10, m_kgpm=5.41e3)  # Table 1 beam
@@ -25,7 +25,7 @@ def _speed_for_alpha(alpha, L_m, EI_nm2, m_kgpm):
     return alpha * 2.0 * ref.first_frequency_hz(L_m, EI_nm2, m_kgpm) * L_m
 
 
-@lru_cache(maxsize=None)
+@cache
 def _halfcar(speed_kmh, n_modes):
     return ref.halfcar_on_beam(speed_kmh, n_modes=n_modes)
 
@@ -73,12 +73,15 @@ def test_fryba_dynamic_amplification_table_within_1e_5(alpha):
     assert abs(d100 - d50) < 1e-6
 
 
-@pytest.mark.parametrize("alpha, exact", [
-    # single mode: max_theta (sin theta - alpha sin(theta / alpha)) / (1 - alpha^2),
-    # times 96 / pi^4 (the first mode's share of the static mid-span deflection)
-    (0.5, 96.0 / np.pi**4 * np.sqrt(3.0)),       # peak at theta = 2 pi / 3, on span
-    (1.0, 96.0 / np.pi**4 * np.pi / 2.0),        # resonance: free amplitude pi/2
-])
+@pytest.mark.parametrize(
+    "alpha, exact",
+    [
+        # single mode: max_theta (sin theta - alpha sin(theta / alpha)) / (1 - alpha^2),
+        # times 96 / pi^4 (the first mode's share of the static mid-span deflection)
+        (0.5, 96.0 / np.pi**4 * np.sqrt(3.0)),  # peak at theta = 2 pi / 3, on span
+        (1.0, 96.0 / np.pi**4 * np.pi / 2.0),  # resonance: free amplitude pi/2
+    ],
+)
 def test_fryba_single_mode_peak_matches_closed_form_within_1e_9(alpha, exact):
     """One-mode DAF vs its closed form (alpha = 0.5: forced phase; alpha = 1: exact
     resonance, the peak comes in the free vibration after the force leaves)."""
@@ -92,9 +95,11 @@ def test_fryba_amplification_depends_only_on_alpha_within_1e_9():
     assert abs(ref.speed_parameter_alpha(120 / 3.6, **BEAM) - 0.13349) < 1e-5
     assert abs(ref.speed_parameter_alpha(160 / 3.6, **BEAM) - 0.17798) < 1e-5
     for alpha in (0.2, 0.5):
-        d = [ref.fryba_peak_midspan(P, _speed_for_alpha(alpha, **b), n_modes=20, **b)[0]
-             / ref.static_midspan_deflection_m(P, b["L_m"], b["EI_nm2"])
-             for b in (BEAM, other)]
+        d = [
+            ref.fryba_peak_midspan(P, _speed_for_alpha(alpha, **b), n_modes=20, **b)[0]
+            / ref.static_midspan_deflection_m(P, b["L_m"], b["EI_nm2"])
+            for b in (BEAM, other)
+        ]
         assert abs(d[0] - d[1]) < 1e-9
 
 
@@ -118,7 +123,7 @@ def test_fryba_series_matches_direct_integration_within_0p1pct(alpha):
         return np.concatenate([y[n_modes:], a * np.sin(Omega * t) - omega**2 * y[:n_modes]])
 
     def free(t, y):
-        return np.concatenate([y[n_modes:], -omega**2 * y[:n_modes]])
+        return np.concatenate([y[n_modes:], -(omega**2) * y[:n_modes]])
 
     t_on = np.linspace(0.0, T, 4001)
     t_off = np.linspace(T, T + T_free, 4001)
@@ -148,11 +153,9 @@ def test_halfcar_1kmh_follows_static_influence_line_within_0p5pct():
     0.061 %); contact forces within 0.05 % of the static wheel loads.  Radau with
     loose tolerances: the crawl is 145 s of quasi-static response."""
     p = ref.TABLE1
-    res = ref.halfcar_on_beam(1.0, n_modes=16, method="Radau", rtol=1e-6, atol=1e-7,
-                              dt_out_s=0.01)
+    res = ref.halfcar_on_beam(1.0, n_modes=16, method="Radau", rtol=1e-6, atol=1e-7, dt_out_s=0.01)
     F = p.static_wheel_loads_n()
-    w_static = (ref.static_midspan_influence_m(res["axle_positions_m"], p.span_m,
-                                               p.beam_EI_nm2) * F).sum(axis=1)
+    w_static = (ref.static_midspan_influence_m(res["axle_positions_m"], p.span_m, p.beam_EI_nm2) * F).sum(axis=1)
     w = res["midspan_deflection_m"]
     assert np.max(np.abs(w - w_static)) < 5e-3 * w_static.max()
     assert np.max(np.abs(res["contact_forces_n"] - F)) < 5e-4 * F.max()
@@ -195,19 +198,16 @@ def test_halfcar_static_wheel_loads_lever_rule():
     assert np.allclose(Fq, [W * 5.4 / 8.4 + Wm, W * 3.0 / 8.4 + Wm], rtol=1e-12, atol=0.0)
     assert abs(Fq.sum() / q.total_weight_n() - 1.0) < 1e-12
     for speed_kmh in (120, 160):
-        assert np.allclose(_halfcar(speed_kmh, 16)["contact_forces_n"][0], F,
-                           rtol=1e-12, atol=0.0)
+        assert np.allclose(_halfcar(speed_kmh, 16)["contact_forces_n"][0], F, rtol=1e-12, atol=0.0)
 
 
 @pytest.mark.parametrize("geometry", [(4.2, 4.2), (3.0, 5.4)])
-@pytest.mark.parametrize("road", [None, (lambda x: 0.01 + 0.002 * x,
-                                         lambda x: 0.002 + 0.0 * x)])
+@pytest.mark.parametrize("road", [None, (lambda x: 0.01 + 0.002 * x, lambda x: 0.002 + 0.0 * x)])
 def test_halfcar_initial_state_is_static_equilibrium(geometry, road):
     """At t = 0 (front axle at x = 0, beam undeformed) every vehicle acceleration
     and beam modal acceleration is zero (abs. 1e-12), for the symmetric and an
     asymmetric body, on a flat road and on a road profile (elevation r(x))."""
-    p = dataclasses.replace(ref.TABLE1, front_axle_to_cm_m=geometry[0],
-                            rear_axle_to_cm_m=geometry[1])
+    p = dataclasses.replace(ref.TABLE1, front_axle_to_cm_m=geometry[0], rear_axle_to_cm_m=geometry[1])
     profile, slope = road if road is not None else (None, None)
     system = ref._HalfCarSystem(p, 0.0, 8, profile, slope)
     ydot = system.rhs(0.0, system.initial_state(), (True, False))
@@ -225,9 +225,12 @@ def test_halfcar_two_massless_soft_tyres_equal_two_fryba_forces_within_1e_6():
     v = 120 / 3.6
     F = p.static_wheel_loads_n()
     w_fryba = sum(
-        Fi * ref.fryba_moving_force(1.0, v, p.span_m, p.beam_EI_nm2, p.beam_mass_kgpm,
-                                    0.5 * p.span_m, res["t_s"] - delay_s, n_modes=8)
-        for Fi, delay_s in zip(F, (0.0, p.axle_spacing_m / v)))
+        Fi
+        * ref.fryba_moving_force(
+            1.0, v, p.span_m, p.beam_EI_nm2, p.beam_mass_kgpm, 0.5 * p.span_m, res["t_s"] - delay_s, n_modes=8
+        )
+        for Fi, delay_s in zip(F, (0.0, p.axle_spacing_m / v))
+    )
     w = res["midspan_deflection_m"]
     assert np.max(np.abs(w - w_fryba)) < 1e-6 * w.max()
     assert np.max(np.abs(res["contact_forces_n"] - F)) < 1e-6
@@ -249,8 +252,7 @@ def test_halfcar_tyre_force_uses_total_contact_velocity_within_1e_4():
         return amp * 2 * np.pi / lam * np.cos(2 * np.pi * x / lam)
 
     dt = 1e-5
-    res = ref.halfcar_on_beam(120, n_modes=8, dt_out_s=dt, road_profile=profile,
-                              road_slope=slope, t_end_s=0.5)
+    res = ref.halfcar_on_beam(120, n_modes=8, dt_out_s=dt, road_profile=profile, road_slope=slope, t_end_s=0.5)
     t, x = res["t_s"], res["axle_positions_m"]
     k = np.arange(1, 9) * np.pi / p.span_m
     on = (x > 0.0) & (x < p.span_m)
@@ -258,16 +260,14 @@ def test_halfcar_tyre_force_uses_total_contact_velocity_within_1e_4():
     u = w - profile(x)
     dudt = np.gradient(u, dt, axis=0)
     zw, zwd = res["wheelset_heave_m"], res["vehicle_velocities"][:, 2:4]
-    Ft = (p.static_wheel_loads_n() + p.tyre_stiffness_npm * (zw - u)
-          + p.tyre_damping_nspm * (zwd - dudt))
+    Ft = p.static_wheel_loads_n() + p.tyre_stiffness_npm * (zw - u) + p.tyre_damping_nspm * (zwd - dudt)
     # central differences are invalid next to the rear-axle entry (kink in u)
     far = np.abs(t[:, None] - res["event_times_s"][None, :]).min(axis=1) > 3 * dt
     far[[0, -1]] = False
     F = res["contact_forces_n"]
     span = F.max() - F.min()
     assert np.max(np.abs(Ft - F)[far]) < 1e-4 * span
-    dwdx = np.einsum("tn,tin->ti", res["modal_displacements_m"],
-                     k * np.cos(x[..., None] * k)) * on
+    dwdx = np.einsum("tn,tin->ti", res["modal_displacements_m"], k * np.cos(x[..., None] * k)) * on
     assert np.max(np.abs(p.tyre_damping_nspm * (120 / 3.6) * dwdx)) > 0.05 * span
 
 
@@ -276,8 +276,7 @@ def test_halfcar_constant_road_elevation_changes_nothing_but_the_vehicle_datum()
     forces identical to the smooth road (1e-9 of peak / of the static load); body
     and wheelset heaves shifted by -10 mm (up), pitch unchanged (abs. 1e-12)."""
     base = _halfcar(160, 8)
-    res = ref.halfcar_on_beam(160, n_modes=8, road_profile=lambda x: 0.01 + 0.0 * x,
-                              road_slope=lambda x: 0.0 * x)
+    res = ref.halfcar_on_beam(160, n_modes=8, road_profile=lambda x: 0.01 + 0.0 * x, road_slope=lambda x: 0.0 * x)
     w0 = base["midspan_deflection_m"]
     assert np.max(np.abs(res["midspan_deflection_m"] - w0)) < 1e-9 * w0.max()
     F0 = base["static_wheel_loads_n"]
@@ -304,9 +303,12 @@ def test_halfcar_free_vibration_energy():
     zw = res["wheelset_heave_m"][after]
     vel = res["vehicle_velocities"][after]
     zs = np.stack([zb + p.front_axle_to_cm_m * th, zb - p.rear_axle_to_cm_m * th], axis=1)
-    E_veh = 0.5 * (p.body_mass_kg * vel[:, 0]**2 + p.body_pitch_inertia_kgm2 * vel[:, 1]**2
-                   + p.wheelset_mass_kg * np.sum(vel[:, 2:]**2, axis=1)
-                   + p.suspension_stiffness_npm * np.sum((zs - zw)**2, axis=1)
-                   + p.tyre_stiffness_npm * np.sum(zw**2, axis=1))
+    E_veh = 0.5 * (
+        p.body_mass_kg * vel[:, 0] ** 2
+        + p.body_pitch_inertia_kgm2 * vel[:, 1] ** 2
+        + p.wheelset_mass_kg * np.sum(vel[:, 2:] ** 2, axis=1)
+        + p.suspension_stiffness_npm * np.sum((zs - zw) ** 2, axis=1)
+        + p.tyre_stiffness_npm * np.sum(zw**2, axis=1)
+    )
     assert np.all(np.diff(E_veh) <= 1e-9 * E_veh[0])
     assert E_veh[-1] < 0.5 * E_veh[0]

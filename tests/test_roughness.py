@@ -5,6 +5,7 @@ a_k and random phases, a band estimate built from K_eff = (sum a_k^2)^2 / sum a_
 independent harmonics (times the number of seeds) has a real-coherence standard
 deviation sqrt((1 - c^2) / (2 K_eff)); tests allow 4 such sigmas.
 """
+
 from __future__ import annotations
 
 import time
@@ -18,8 +19,8 @@ from tivbi.cli import main
 from tivbi.roughness import (
     LoheZeheleinCoherence,
     MeasuredRoughness,
-    Roughness,
     RoadPSD,
+    Roughness,
     grade_gd0_m3,
     isotropic_coherence,
     plot_grades,
@@ -27,11 +28,11 @@ from tivbi.roughness import (
 from tivbi.roughness.harmonics import HarmonicSum
 
 DX_M = 0.05  # sampling: Nyquist 10 cycles/m, well above the 2.83 cycles/m band edge
-SEGMENT = 2 ** 15  # 1638 m Welch segments: longer than 1/dn = 1452 m, harmonics resolved
+SEGMENT = 2**15  # 1638 m Welch segments: longer than 1/dn = 1452 m, harmonics resolved
 OCTAVES = 0.011 * 2.0 ** np.arange(9)  # 8 octaves inside the 0.011-2.83 cycles/m band
 
 
-def _x(points: int = 2 ** 17) -> np.ndarray:
+def _x(points: int = 2**17) -> np.ndarray:
     return DX_M * np.arange(points)
 
 
@@ -50,12 +51,20 @@ def _k_eff(road: Roughness, lo: float, hi: float) -> float:
     n = road.frequencies_cpm
     width = n[1] - n[0]
     power = road.psd_model.integral_m2(n - width / 2, n + width / 2)[(n >= lo) & (n < hi)]
-    return power.sum() ** 2 / np.sum(power ** 2)
+    return power.sum() ** 2 / np.sum(power**2)
 
 
 def test_grade_gd0_equals_iso8608_geometric_means_exactly():
-    expected = {"A": 16e-6, "B": 64e-6, "C": 256e-6, "D": 1024e-6, "E": 4096e-6, "F": 16384e-6,
-                "G": 65536e-6, "H": 262144e-6}
+    expected = {
+        "A": 16e-6,
+        "B": 64e-6,
+        "C": 256e-6,
+        "D": 1024e-6,
+        "E": 4096e-6,
+        "F": 16384e-6,
+        "G": 65536e-6,
+        "H": 262144e-6,
+    }
     for grade, gd0 in expected.items():
         assert grade_gd0_m3(grade) == pytest.approx(gd0, rel=1e-15)
         assert RoadPSD.from_grade(grade)(0.1) == pytest.approx(gd0, rel=1e-15)
@@ -87,7 +96,7 @@ def test_profile_of_1e6_points_evaluates_in_under_5_s():
 
 @pytest.mark.parametrize("tracks", ["2d", "3d", "coherent", "surface"])
 def test_welch_psd_averaged_over_seeds_within_10pct_of_target_per_octave(tracks):
-    x = _x(2 ** 18)
+    x = _x(2**18)
     lines = (0.9, -0.9) if tracks != "surface" else (0.0, -7.3)
     seeds = range(4)
     total = [0.0, 0.0]
@@ -106,7 +115,7 @@ def test_welch_psd_averaged_over_seeds_within_10pct_of_target_per_octave(tracks)
 @pytest.mark.parametrize("tracks", ["2d", "3d", "surface"])
 def test_profile_variance_equals_integral_of_gd_within_5pct(tracks):
     road = Roughness("C", tracks, seed=11)
-    x = _x(2 ** 18)  # 13 km, about 9 x the 1.45 km repeat length
+    x = _x(2**18)  # 13 km, about 9 x the 1.45 km repeat length
     for y in (0.9, -0.9):
         assert np.var(road.profile(x, y)) == pytest.approx(road.psd_model.variance_m2, rel=0.05)
     # the band integral itself: Gd(n0) n0^2 (1/n1 - 1/n2) for w = 2
@@ -122,11 +131,15 @@ def test_same_seed_gives_bit_identical_profiles():
 
 
 def test_different_seeds_correlation_within_4_sigma_of_zero():
-    x = _x(2 ** 18)
+    x = _x(2**18)
     pairs = 12
     sigma = 1.0 / np.sqrt(2.0 * _k_eff(Roughness("B", "3d", seed=0), 0.0, 10.0))
-    rho = [np.corrcoef(Roughness("B", "3d", seed=s).profile(x, 0.9),
-                       Roughness("B", "3d", seed=s + 100).profile(x, 0.9))[0, 1] for s in range(pairs)]
+    rho = [
+        np.corrcoef(Roughness("B", "3d", seed=s).profile(x, 0.9), Roughness("B", "3d", seed=s + 100).profile(x, 0.9))[
+            0, 1
+        ]
+        for s in range(pairs)
+    ]
     assert np.max(np.abs(rho)) < 4 * sigma
     assert abs(np.mean(rho)) < 4 * sigma / np.sqrt(pairs)
 
@@ -167,7 +180,7 @@ def _band_coherence(tracks: str, y_pair, seeds=range(16), **options):
         band = (f >= lo) & (f < hi)
         estimate = pab[band].sum() / np.sqrt(paa[band].sum() * pbb[band].sum())
         expected = np.sum(model[band] * road.psd(f[band])) / np.sum(road.psd(f[band]))
-        sigma = np.sqrt((1 - expected ** 2) / (2 * len(seeds) * _k_eff(road, lo, hi)))
+        sigma = np.sqrt((1 - expected**2) / (2 * len(seeds) * _k_eff(road, lo, hi)))
         rows.append((lo, estimate, expected, sigma))
     return rows
 
@@ -202,6 +215,7 @@ def test_isotropic_coherence_closed_form_matches_direction_integral_within_1e_7(
             assert isotropic_coherence(n, 1.8, w) == pytest.approx(numeric, abs=1e-7)
     x = 2 * np.pi * 0.1 * 1.8
     from scipy.special import k1
+
     assert isotropic_coherence(0.1, 1.8) == pytest.approx(x * k1(x), rel=1e-12)  # w = 2: X K1(X)
 
 
@@ -232,18 +246,17 @@ def test_contact_patch_average_equals_numerical_moving_average_within_1e_6():
     moving = trapezoid(plain.profile(x[:, None] + s[None, :], 0.9), s, axis=1) / b
     assert np.max(np.abs(patched.profile(x, 0.9) - moving)) < 1e-6 * np.std(moving)
     # PSD of the filtered profile: Gd sinc^2(n b); at n = 2 cycles/m sinc(0.5)^2 = 4/pi^2
-    assert patched.psd(2.0) == pytest.approx(plain.psd(2.0) * 4 / np.pi ** 2, rel=1e-12)
+    assert patched.psd(2.0) == pytest.approx(plain.psd(2.0) * 4 / np.pi**2, rel=1e-12)
 
 
 def test_measured_csv_profile_interpolates_and_averages_exactly(tmp_path):
     x = np.arange(0.0, 10.01, 0.5)
     path = tmp_path / "road.csv"
-    np.savetxt(path, np.column_stack([x, 3 * x + 2, x ** 2]), delimiter=",", header="x_m,left_m,right_m",
-               comments="")
+    np.savetxt(path, np.column_stack([x, 3 * x + 2, x**2]), delimiter=",", header="x_m,left_m,right_m", comments="")
     road = MeasuredRoughness.from_csv(path)
     xq = np.array([1.25, 4.75])
     assert road.profile(xq, 0.9) == pytest.approx(3 * xq + 2, abs=1e-12)
-    assert road.profile(xq, -0.9) == pytest.approx(xq ** 2 + 0.25 ** 2, abs=1e-12)  # chord: +h^2/4, h=0.5
+    assert road.profile(xq, -0.9) == pytest.approx(xq**2 + 0.25**2, abs=1e-12)  # chord: +h^2/4, h=0.5
     assert road.slope(xq, 0.9) == pytest.approx([3.0, 3.0], abs=1e-12)
     patched = MeasuredRoughness.from_csv(path, patch_m=1.0)
     assert patched.profile(xq, 0.9) == pytest.approx(3 * xq + 2, abs=1e-12)  # linear: unchanged
@@ -255,7 +268,7 @@ def test_measured_csv_profile_interpolates_and_averages_exactly(tmp_path):
 
 def test_measured_psd_of_exported_synthetic_road_within_15pct_per_octave(tmp_path):
     synthetic = Roughness("B", "3d", seed=8)
-    x = _x(2 ** 17)
+    x = _x(2**17)
     left, right = synthetic.track_profiles(x)
     path = tmp_path / "synthetic.csv"
     np.savetxt(path, np.column_stack([x, left, right]), delimiter=",")
@@ -279,8 +292,8 @@ def test_measured_psd_of_exported_synthetic_road_within_15pct_per_octave(tmp_pat
         (dict(n_harmonics=8), "n_harmonics=8 must be an integer >= 16"),
         (dict(grade="F", tracks="coherent"), "classes A, B, C, D, E only"),
         (dict(coherence=LoheZeheleinCoherence(5.3, 2.2)), "applies to tracks='coherent' only"),
-        (dict(patch_m = -0.1), "patch_m = -0.1"),
-        (dict(waviness = 0.0), "waviness = 0.0"),
+        (dict(patch_m=-0.1), "patch_m = -0.1"),
+        (dict(waviness=0.0), "waviness = 0.0"),
     ],
 )
 def test_bad_roughness_inputs_raise_value_error_naming_the_field(kwargs, message):

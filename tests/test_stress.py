@@ -4,11 +4,11 @@ rows, tensor functions and bad input (tivbi.fem.stress, docs/stresses.md).
 Recovery point: the element centre (``at="gauss"``: the 2x2 Gauss points).
 Uniform pressure is applied as consistent nodal loads (shell_problems).
 """
+
 from __future__ import annotations
 
 import numpy as np
 import pytest
-
 import shell_problems as sp
 
 E, NU, T = 1.0e6, 0.25, 0.01
@@ -17,6 +17,7 @@ Q3D = sp.rotation_matrix([1.0, 2.0, 3.0], 0.7)
 
 def _fem():
     from tivbi import fem
+
     return fem
 
 
@@ -54,7 +55,7 @@ def test_kernel_rows_are_built_by_field_name_and_geom_columns_mean_what_they_are
     fem = _fem()
 
     @dataclass(frozen=True)
-    class Reordered:          # the ShellSection fields in another order
+    class Reordered:  # the ShellSection fields in another order
         rho: float
         t: float
         nu: float
@@ -139,7 +140,7 @@ def test_rigid_body_motions_of_warped_and_curved_shells_give_zero_stress_to_1e_1
     else:
         nodes, quads = sp.cylinder_patch(4)
     m = _shell_model(nodes, quads)
-    rb = sp.rigid_body_modes(nodes)                                     # (6, n, 6)
+    rb = sp.rigid_body_modes(nodes)  # (6, n, 6)
     rng = np.random.default_rng(1)
     ref = m.shell_resultants(rng.standard_normal(rb.shape[1:]))
     got = m.shell_resultants(rb, at="gauss")
@@ -161,7 +162,7 @@ def test_inplane_bending_of_one_rectangle_exact_at_gauss_points_with_recovered_q
     U[:, :3] = np.column_stack([k * x * y, -0.5 * k * (x**2 + NU * y**2), 0 * x]) @ Q3D.T
     U[:, 3:] = np.column_stack([0 * x, 0 * x, -k * x]) @ Q3D.T
     m = _shell_model(nodes, [[0, 1, 2, 3]])
-    s = m.shell_stress(U, "mid", at="gauss", axes="local")[0]          # (4, 3, 3)
+    s = m.shell_stress(U, "mid", at="gauss", axes="local")[0]  # (4, 3, 3)
     g = 1.0 / np.sqrt(3.0)
     gy = np.array([-g, -g, g, g]) * b / 2
     exact = np.zeros((4, 3, 3))
@@ -185,7 +186,7 @@ def navier_ss_centre_moment(q, a, nu, terms=401):
     return float(np.sum(16 * q * a**2 / np.pi**4 * sign * (mm**2 + nu * nn**2) / (mm * nn * (mm**2 + nn**2) ** 2)))
 
 
-PLATE_Q = 1.0e3   # Pa, downward
+PLATE_Q = 1.0e3  # Pa, downward
 
 
 def _plate(support):
@@ -214,8 +215,7 @@ def _centre_values(m, u):
     r = m.shell_resultants(u)
     M = r.M
     z = np.zeros(len(M))
-    Ml = np.stack([np.stack([M[:, 0], M[:, 2], z], -1), np.stack([M[:, 2], M[:, 1], z], -1),
-                   np.zeros((len(M), 3))], -2)
+    Ml = np.stack([np.stack([M[:, 0], M[:, 2], z], -1), np.stack([M[:, 2], M[:, 1], z], -1), np.zeros((len(M), 3))], -2)
     Mg = np.einsum("eai,eab,ebj->eij", r.frames, Ml, r.frames)
     c = sp.node_id(32, 16, 16)
     return m.nodal_average(Mg)[c], m.nodal_average(m.shell_stress(u, "bottom"))[c]
@@ -234,13 +234,15 @@ def test_ss_plate_32x32_uniform_pressure_centre_moment_within_2pc_of_navier(ss_p
     M, s_bottom = _centre_values(*ss_plate)
     q, a, t = PLATE_Q, 10.0, 0.1
     ref = navier_ss_centre_moment(q, a, 0.3)
-    ratio = -M[0, 0] / ref   # sagging: Mxx < 0 (bottom in tension)
-    print(f"\n[stress] SS plate 32x32: Navier Mx = {ref / (q * a * a):.5f} q a^2; "
-          f"computed/Navier {ratio:.5f} (Myy {-M[1, 1] / ref:.5f}); bottom sxx / (6 M/t^2) "
-          f"{s_bottom[0, 0] / (6 * ref / t**2):.5f}")
-    assert ref / (q * a * a) == pytest.approx(0.0479, abs=1e-4)   # Timoshenko's table
+    ratio = -M[0, 0] / ref  # sagging: Mxx < 0 (bottom in tension)
+    print(
+        f"\n[stress] SS plate 32x32: Navier Mx = {ref / (q * a * a):.5f} q a^2; "
+        f"computed/Navier {ratio:.5f} (Myy {-M[1, 1] / ref:.5f}); bottom sxx / (6 M/t^2) "
+        f"{s_bottom[0, 0] / (6 * ref / t**2):.5f}"
+    )
+    assert ref / (q * a * a) == pytest.approx(0.0479, abs=1e-4)  # Timoshenko's table
     assert abs(ratio - 1) <= 0.02 and abs(-M[1, 1] / ref - 1) <= 0.02
-    assert abs(s_bottom[0, 0] / (6 * ref / t**2) - 1) <= 0.02      # tension at the bottom
+    assert abs(s_bottom[0, 0] / (6 * ref / t**2) - 1) <= 0.02  # tension at the bottom
     assert abs(M[0, 1]) <= 1e-6 * ref
 
 
@@ -250,12 +252,14 @@ def test_ss_plate_transverse_shear_qx_on_the_centre_strip_within_2pc_of_navier(s
     m, u = ss_plate
     q, a = PLATE_Q, 10.0
     r = m.shell_resultants(u)
-    qx = np.einsum("ea,ea->e", r.frames[:, :2, 0], r.Q)     # global x component
+    qx = np.einsum("ea,ea->e", r.frames[:, :2, 0], r.Q)  # global x component
     cen = m.nodes[m.shells.connectivity].mean(axis=1)
     sel = np.flatnonzero(np.isclose(cen[:, 1], a / 2 - a / 64) & (cen[:, 0] < 3.0))
     ratio = np.array([qx[e] / navier_ss_qx(cen[e, 0], cen[e, 1], q, a) for e in sel])
-    print(f"\n[stress] SS plate Qx / Navier on the centre strip: {ratio.min():.5f}..{ratio.max():.5f} "
-          f"(edge series value {navier_ss_qx(0.0, a / 2, q, a) / (q * a):.4f} q a)")
+    print(
+        f"\n[stress] SS plate Qx / Navier on the centre strip: {ratio.min():.5f}..{ratio.max():.5f} "
+        f"(edge series value {navier_ss_qx(0.0, a / 2, q, a) / (q * a):.4f} q a)"
+    )
     assert len(sel) == 10 and np.all(np.abs(ratio - 1) <= 0.02)
 
 
@@ -266,8 +270,7 @@ def test_clamped_plate_32x32_uniform_pressure_centre_moment_within_3pc_of_timosh
     q, a, t = PLATE_Q, 10.0, 0.1
     ref = 0.0231 * q * a * a
     ratio = -M[0, 0] / ref
-    print(f"\n[stress] clamped plate 32x32: computed/0.0231 q a^2 = {ratio:.5f}, "
-          f"Myy {-M[1, 1] / ref:.5f}")
+    print(f"\n[stress] clamped plate 32x32: computed/0.0231 q a^2 = {ratio:.5f}, Myy {-M[1, 1] / ref:.5f}")
     assert abs(ratio - 1) <= 0.03 and abs(-M[1, 1] / ref - 1) <= 0.03
     assert abs(s_bottom[0, 0] / (6 * ref / t**2) - 1) <= 0.03
 
@@ -283,8 +286,12 @@ def _box_cantilever():
     on the web nodes with the beam-theory shear-flow distribution."""
     fem = _fem()
     b, h, t, L, nb, nh, nx, P = (BOX[k] for k in ("b", "h", "t", "L", "nb", "nh", "nx", "P"))
-    ring = ([(-b / 2 + b * k / nb, h / 2) for k in range(nb)] + [(b / 2, h / 2 - h * k / nh) for k in range(nh)]
-            + [(b / 2 - b * k / nb, -h / 2) for k in range(nb)] + [(-b / 2, -h / 2 + h * k / nh) for k in range(nh)])
+    ring = (
+        [(-b / 2 + b * k / nb, h / 2) for k in range(nb)]
+        + [(b / 2, h / 2 - h * k / nh) for k in range(nh)]
+        + [(b / 2 - b * k / nb, -h / 2) for k in range(nb)]
+        + [(-b / 2, -h / 2 + h * k / nh) for k in range(nh)]
+    )
     ring = np.array(ring)
     nr = len(ring)
     xs = np.linspace(0.0, L, nx + 1)
@@ -325,8 +332,10 @@ def test_box_cantilever_flange_bending_stress_1_to_2_depths_from_clamp_within_3p
     sel = flange & (cen[:, 0] >= 1.0 * h) & (cen[:, 0] <= 2.0 * h)
     ref = P * (L - cen[sel, 0]) * (h / 2) / I * np.sign(cen[sel, 2])
     ratio = s[sel, 0, 0] / ref
-    print(f"\n[stress] box cantilever flanges at 1-2 depths: sxx / (M c / I) in "
-          f"{ratio.min():.4f}..{ratio.max():.4f} (mean {ratio.mean():.4f}, {sel.sum()} elements)")
+    print(
+        f"\n[stress] box cantilever flanges at 1-2 depths: sxx / (M c / I) in "
+        f"{ratio.min():.4f}..{ratio.max():.4f} (mean {ratio.mean():.4f}, {sel.sum()} elements)"
+    )
     assert np.all(np.abs(ratio - 1) <= 0.03)
     # the webs: linear, M z / I, within 3 % of the flange value
     web = ~flange & (cen[:, 0] >= 1.0 * h) & (cen[:, 0] <= 2.0 * h)
@@ -355,8 +364,10 @@ def test_box_cantilever_web_shear_within_5pc_of_VQ_over_I_and_mean_of_V_over_2ht
         for side in (-1.0, 1.0):
             one = sel & np.isclose(cen[:, 0], xc) & (np.sign(cen[:, 1]) == side)
             worst_mean = max(worst_mean, abs(s[one, 0, 2].mean() / (-P / (2 * h * t)) - 1))
-    print(f"\n[stress] box webs 2-6 m: sxz / (V Q / 2 I t) in {ratio.min():.4f}..{ratio.max():.4f}; "
-          f"mean over the depth vs V / (2 h t): worst {worst_mean:.4f}")
+    print(
+        f"\n[stress] box webs 2-6 m: sxz / (V Q / 2 I t) in {ratio.min():.4f}..{ratio.max():.4f}; "
+        f"mean over the depth vs V / (2 h t): worst {worst_mean:.4f}"
+    )
     assert np.all(np.abs(ratio - 1) <= 0.05)
     assert worst_mean <= 0.05
 
@@ -499,8 +510,8 @@ def test_von_mises_and_principal_stresses_of_known_tensors():
     from tivbi.fem.stress import principal, von_mises
 
     s = np.zeros((3, 3, 3))
-    s[0, 0, 0] = 5.0                   # uniaxial
-    s[1, 0, 1] = s[1, 1, 0] = 2.0      # pure shear
+    s[0, 0, 0] = 5.0  # uniaxial
+    s[1, 0, 1] = s[1, 1, 0] = 2.0  # pure shear
     s[2] = np.diag([1.0, 2.0, 3.0])
     vm = von_mises(s)
     assert vm == pytest.approx([5.0, 2.0 * np.sqrt(3.0), np.sqrt(3.0)], rel=1e-14)
@@ -530,9 +541,9 @@ def test_nodal_average_is_area_weighted_and_nan_off_the_shells():
     assert avg[[2, 5]] == pytest.approx([5.0, 5.0]) and np.isnan(avg[6])
     only_a = m.nodal_average(np.array([1.0, 5.0]), tags="a")
     assert only_a[1] == 1.0 and np.isnan(only_a[2])
-    batch = m.nodal_average(np.arange(3 * 2 * 9, dtype=float).reshape(3, 2, 3, 3))   # (k, ne, 3, 3)
+    batch = m.nodal_average(np.arange(3 * 2 * 9, dtype=float).reshape(3, 2, 3, 3))  # (k, ne, 3, 3)
     assert batch.shape == (3, 7, 3, 3)
-    square = np.arange(2 * 2 * 9, dtype=float).reshape(2, 2, 3, 3)                    # k == ne: say which
+    square = np.arange(2 * 2 * 9, dtype=float).reshape(2, 2, 3, 3)  # k == ne: say which
     assert np.array_equal(m.nodal_average(square, axis=1)[1], m.nodal_average(square[1]), equal_nan=True)
 
 

@@ -1,5 +1,6 @@
 """Structure: imports go down the layers; the free-DOF system is the one place
 that solves (flexibilities, stores) and agrees with direct dense algebra."""
+
 import ast
 
 import numpy as np

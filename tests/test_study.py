@@ -1,4 +1,5 @@
 """Studies: grid x samples, executors that agree bit for bit, resume after a kill."""
+
 import os
 import signal
 import subprocess
@@ -46,8 +47,12 @@ def test_process_and_dask_executors_give_bit_identical_summary_to_serial(serial_
 def test_killed_study_resumes_without_recomputing_and_matches_uninterrupted(serial_summary, tmp_path):
     _, serial = serial_summary
     env = {**os.environ, "TIVBI_THREADS": "1"}
-    proc = subprocess.Popen([sys.executable, "-m", "tivbi", "study", "smoke", "--out", str(tmp_path)],
-                            env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "tivbi", "study", "smoke", "--out", str(tmp_path)],
+        env=env,
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.DEVNULL,
+    )
     runs = tmp_path / "runs"
     deadline = time.time() + 240
     while time.time() < deadline and len(list(runs.glob("*.h5"))) < 3:

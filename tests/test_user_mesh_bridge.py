@@ -1,10 +1,11 @@
 """A user's mesh file as the bridge: the same model and the same run as the preset."""
+
 import numpy as np
 import pytest
 
 from tivbi import presets
 from tivbi.mesh import write_mesh
-from tivbi.pipeline import bridge_of, simulate_case
+from tivbi.pipeline import simulate_case
 
 
 def test_bridge_from_a_mesh_file_gives_the_preset_frequencies_and_run(tmp_path):

@@ -3,14 +3,15 @@
 References: tests/reference_vbi.py (Fryba's closed form; the half car on the
 beam as a modal ODE solved by solve_ivp to 1e-10) shares no code with tivbi.
 """
+
 import numpy as np
 import pytest
-
 import reference_vbi as ref
-from tivbi.presets.cases import case
-from tivbi.pipeline import bridge_of, simulate_case
-from tivbi.vbi import DeckSurface
+
+from tivbi.pipeline import simulate_case
 from tivbi.presets.beam import beam_bridge
+from tivbi.presets.cases import case
+from tivbi.vbi import DeckSurface
 
 L, EI, MASS = 32.0, 3.5e10, 5.41e3
 F1 = ref.first_frequency_hz(L, EI, MASS)
@@ -18,9 +19,12 @@ F1 = ref.first_frequency_hz(L, EI, MASS)
 
 def moving_force_case(alpha, element_m):
     v = alpha * 2.0 * F1 * L
-    return case("validation-halfcar", vehicle="moving-force", speed_kmh=3.6 * v,
-                fields={"analysis.free_vibration_s": 0.4, "bridge.element_m": element_m,
-                        "analysis.cutoff_hz": 200.0}), v
+    return case(
+        "validation-halfcar",
+        vehicle="moving-force",
+        speed_kmh=3.6 * v,
+        fields={"analysis.free_vibration_s": 0.4, "bridge.element_m": element_m, "analysis.cutoff_hz": 200.0},
+    ), v
 
 
 @pytest.mark.parametrize("method,element_m", [("modal", 0.5), ("implicit", 0.5), ("explicit", 2.0)])
@@ -79,8 +83,9 @@ def test_wheel_lifts_off_a_step_and_contact_force_never_pulls(tmp_path):
     bump = np.where((x > 10.0) & (x < 10.3), 0.05, 0.0)  # a 5 cm high, 0.3 m long step
     csv = tmp_path / "bump.csv"
     np.savetxt(csv, np.c_[x, bump, bump], delimiter=",")
-    base = dict(vehicle="quarter-car", speed_kmh=60.0,
-                fields={"roughness.profile_csv": str(csv), "bridge.element_m": 0.5})
+    base = dict(
+        vehicle="quarter-car", speed_kmh=60.0, fields={"roughness.profile_csv": str(csv), "bridge.element_m": 0.5}
+    )
     attached = simulate_case(case("validation-halfcar", separation=False, **base), "modal")
     assert attached.contact_forces_n.min() < -1000.0  # without separation the tyre pulls
     for method in ("modal", "implicit"):
@@ -104,8 +109,12 @@ def test_negative_speed_unknown_method_and_unknown_field_are_rejected_with_names
 
 
 def test_two_moving_forces_in_opposite_directions_superpose_exactly():
-    fields = {"bridge.element_m": 0.5, "analysis.dt_s": 2e-3, "analysis.cutoff_hz": 100.0,
-              "analysis.free_vibration_s": 2.0}
+    fields = {
+        "bridge.element_m": 0.5,
+        "analysis.dt_s": 2e-3,
+        "analysis.cutoff_hz": 100.0,
+        "analysis.free_vibration_s": 2.0,
+    }
     east = {"vehicle": "moving-force", "speed_kmh": 80.0, "lane_y_m": 0.0, "direction": 1, "start_x_m": -1.0}
     west = {"vehicle": "moving-force", "speed_kmh": 60.0, "lane_y_m": 0.0, "direction": -1, "start_x_m": 33.0}
     base = case("validation-halfcar", fields=fields).to_dict()
@@ -133,15 +142,22 @@ def test_rayleigh_damping_modal_matches_implicit_and_damps_the_free_vibration():
     fields = {"bridge.element_m": 0.5, "analysis.free_vibration_s": 1.5, "analysis.cutoff_hz": 100.0}
     damped = case("validation-halfcar", speed_kmh=160, damping_ratio=0.05, fields=fields)
     modal, implicit = simulate_case(damped, "modal"), simulate_case(damped, "implicit")
-    assert np.abs(modal.midspan_deflection_m - implicit.midspan_deflection_m).max() < 0.01 * implicit.midspan_deflection_m.max()
+    assert (
+        np.abs(modal.midspan_deflection_m - implicit.midspan_deflection_m).max()
+        < 0.01 * implicit.midspan_deflection_m.max()
+    )
     undamped = simulate_case(case("validation-halfcar", speed_kmh=160, fields=fields), "modal")
     tail = modal.t_s > modal.t_s[-1] - 0.5
     assert np.abs(modal.midspan_deflection_m[tail]).max() < 0.5 * np.abs(undamped.midspan_deflection_m[tail]).max()
 
 
 def test_two_span_continuous_beam_modal_matches_implicit_within_1pct():
-    c = case("validation-halfcar", vehicle="moving-force", speed_kmh=100.0,
-             fields={"bridge.spans_m": [20.0, 20.0], "bridge.element_m": 0.5, "analysis.cutoff_hz": 100.0})
+    c = case(
+        "validation-halfcar",
+        vehicle="moving-force",
+        speed_kmh=100.0,
+        fields={"bridge.spans_m": [20.0, 20.0], "bridge.element_m": 0.5, "analysis.cutoff_hz": 100.0},
+    )
     modal, implicit = simulate_case(c, "modal"), simulate_case(c, "implicit")
     peak = implicit.midspan_deflection_m.max()
     assert modal.points_m[0, 0] == pytest.approx(10.0)  # mid-span of the first span

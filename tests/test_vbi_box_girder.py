@@ -1,6 +1,7 @@
 """The paper's box girder with the Table 4 truck: the three integrators against
 each other (the same shell model, lumped mass, the same vehicle and road), and
 the deck contact on the shell deck."""
+
 import numpy as np
 import pytest
 
@@ -11,8 +12,14 @@ from tivbi.vbi import DeckSurface
 
 @pytest.fixture(scope="module")
 def runs():
-    case = presets.case("paper", speed_kmh=60, grade="B", tracks="3d", seed=1,
-                        fields={"analysis.mass": "lumped", "analysis.approach_m": 3.0})
+    case = presets.case(
+        "paper",
+        speed_kmh=60,
+        grade="B",
+        tracks="3d",
+        seed=1,
+        fields={"analysis.mass": "lumped", "analysis.approach_m": 3.0},
+    )
     return {m: simulate_case(case, m) for m in ("modal", "implicit", "explicit")}
 
 
@@ -91,5 +98,6 @@ def test_stress_peaks_of_every_monitoring_point_modal_vs_implicit_within_2pct(da
     for j, name in enumerate(names):
         a, b = np.abs(modal.stresses[:, j]).max(), np.abs(implicit.stresses[:, j]).max()
         assert a == pytest.approx(b, rel=0.02), name
-    np.testing.assert_allclose(modal.static_stresses, implicit.static_stresses, rtol=0,
-                               atol=1e-9 * np.abs(implicit.static_stresses).max())
+    np.testing.assert_allclose(
+        modal.static_stresses, implicit.static_stresses, rtol=0, atol=1e-9 * np.abs(implicit.static_stresses).max()
+    )

@@ -1,4 +1,5 @@
 """Linear multibody vehicles: matrices, static loads, frequencies, FRF, presets, travel."""
+
 from __future__ import annotations
 
 import numpy as np
@@ -79,7 +80,7 @@ def test_table1_half_car_bounce_pitch_and_axle_hop_match_hand_computation_within
     half = load_vehicle("half-car-table1")
     ks, kt, mu = 2.535e6, 4.28e6, 4330.0
     bounce, hop_in_phase = _two_dof_frequencies_hz(3.85e4 / 2, mu, ks, kt)
-    pitch, hop_out_of_phase = _two_dof_frequencies_hz(2.466e6 / (2 * 4.2 ** 2), mu, ks, kt)
+    pitch, hop_out_of_phase = _two_dof_frequencies_hz(2.466e6 / (2 * 4.2**2), mu, ks, kt)
     # by hand: 1.424 Hz, 6.417 Hz (bounce side); 0.756 Hz, 6.341 Hz (pitch side)
     assert [bounce, hop_in_phase, pitch, hop_out_of_phase] == pytest.approx([1.424, 6.417, 0.756, 6.341], abs=1e-3)
     modes = {m.description: m.frequency_hz for m in half.modes}
@@ -99,7 +100,7 @@ def test_quarter_car_transmissibility_matches_closed_form_within_1e_10():
     s = axle.suspension_stiffness_n_per_m + 1j * w * axle.suspension_damping_n_s_per_m
     t = axle.tyre_stiffness_n_per_m + 1j * w * axle.tyre_damping_n_s_per_m
     # mb zb'' = -S (zb - zu); mu zu'' = S (zb - zu) - T (zu - zr)  =>
-    closed = s * t / ((s + t - w ** 2 * mu) * (s - w ** 2 * mb) - s ** 2)
+    closed = s * t / ((s + t - w**2 * mu) * (s - w**2 * mb) - s**2)
     response = car.road_response(f)[:, 0, 0]
     assert np.max(np.abs(response - closed) / np.abs(closed)) < 1e-10
     assert abs(car.road_response(1e-4)[0, 0, 0]) == pytest.approx(1.0, abs=1e-6)  # quasi-static: follows
@@ -198,7 +199,8 @@ def test_wheel_positions_follow_eq6_for_both_directions_within_1e_12():
     assert tx.shape == (3, 10) and ty.shape == (10,)
     assert traffic.wheel_vehicle.tolist() == [0] * 4 + [1] * 4 + [2] * 2
     assert traffic.static_wheel_loads_n().sum() == pytest.approx(
-        2 * truck.weight_n + load_vehicle("half-car-table1").weight_n, rel=1e-12)
+        2 * truck.weight_n + load_vehicle("half-car-table1").weight_n, rel=1e-12
+    )
 
 
 @pytest.mark.parametrize(

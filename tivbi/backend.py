@@ -8,11 +8,12 @@ Environment variables read once, at first use:
 Every kernel module calls :func:`ensure` before it launches a kernel; importing
 tivbi itself does not start Taichi (``tivbi --help`` stays fast).
 """
+
 from __future__ import annotations
 
-from tivbi.errors import InputError
-
 import os
+
+from tivbi.errors import InputError
 
 _ARCHES = ("cpu", "cuda", "vulkan", "gpu")
 _state: dict = {}

@@ -4,6 +4,7 @@ Cases come from TOML files, presets or code; ``Case.from_dict`` validates every
 field and names it in errors; ``case.replace({"analysis.dt_s": 1e-3})`` and
 ``case.to_dict()`` make studies over any field possible.
 """
+
 from __future__ import annotations
 
 import copy
@@ -27,8 +28,15 @@ BRIDGE_KINDS = ("box-girder", "beam", "mesh")
 
 
 def _number(where, name, value, minimum=None, strict=False, allow_none=False, integer=False, maximum=None):
-    return validate.number(f"{where}.{name}", value, minimum=minimum, maximum=maximum, strict=strict,
-                           allow_none=allow_none, integer=integer)
+    return validate.number(
+        f"{where}.{name}",
+        value,
+        minimum=minimum,
+        maximum=maximum,
+        strict=strict,
+        allow_none=allow_none,
+        integer=integer,
+    )
 
 
 #: coarsest box-girder element size, m: coarser targets give the same mesh as 1 m
@@ -91,8 +99,10 @@ class VehicleCase:
         if not isinstance(self.vehicle, str) or not (
             self.vehicle in preset_names() or (self.vehicle.endswith(".toml") and Path(self.vehicle).is_file())
         ):
-            raise InputError(f"{w}.vehicle = {self.vehicle!r}: accepted a preset ({', '.join(preset_names())}) "
-                             "or the path of a vehicle .toml file")
+            raise InputError(
+                f"{w}.vehicle = {self.vehicle!r}: accepted a preset ({', '.join(preset_names())}) "
+                "or the path of a vehicle .toml file"
+            )
         object.__setattr__(self, "speed_kmh", _number(w, "speed_kmh", self.speed_kmh, 0.0, strict=True))
         object.__setattr__(self, "lane_y_m", _number(w, "lane_y_m", self.lane_y_m))
         if self.direction not in (1, -1) or isinstance(self.direction, bool):
@@ -204,8 +214,10 @@ class StressCase:
         validate.choice(f"{w}.component", self.component, STRESS_COMPONENTS)
         if self.component == "N":
             if self.surface is not None:
-                raise InputError(f"{w}.surface = {self.surface!r}: component N is a truss or beam force, which has "
-                                 "no surface; leave surface out")
+                raise InputError(
+                    f"{w}.surface = {self.surface!r}: component N is a truss or beam force, which has "
+                    "no surface; leave surface out"
+                )
         else:
             object.__setattr__(self, "surface", validate.choice(f"{w}.surface", self.surface or "mid", SURFACES))
         if self.detail_category is not None:
@@ -231,8 +243,10 @@ class OutputCase:
         w = "output"
         if not isinstance(self.stresses, (list, tuple)):
             raise InputError(f"{w}.stresses = {self.stresses!r}: a list of [[output.stresses]] tables")
-        monitors = tuple(s if isinstance(s, StressCase) else _section(StressCase, s, f"{w}.stresses[{i}]")
-                         for i, s in enumerate(self.stresses))
+        monitors = tuple(
+            s if isinstance(s, StressCase) else _section(StressCase, s, f"{w}.stresses[{i}]")
+            for i, s in enumerate(self.stresses)
+        )
         names = [m.name for m in monitors]
         if len(set(names)) != len(names):
             raise InputError(f"{w}.stresses: names {names} must differ")
@@ -268,7 +282,7 @@ class Case:
         validate.safe_name("name", self.name)
 
     @classmethod
-    def from_dict(cls, data: dict, origin: str = "case") -> "Case":
+    def from_dict(cls, data: dict, origin: str = "case") -> Case:
         if not isinstance(data, dict):
             raise InputError(f"{origin}: must be a table, got {type(data).__name__}")
         allowed = {"name", "vehicles", *SECTIONS}
@@ -287,7 +301,7 @@ class Case:
         return cls(**kwargs)
 
     @classmethod
-    def from_toml(cls, path) -> "Case":
+    def from_toml(cls, path) -> Case:
         return cls.from_dict(read_toml(path, "case"), origin=str(path))
 
     def to_dict(self) -> dict:
@@ -295,7 +309,7 @@ class Case:
         d["vehicles"] = [dict(v) for v in d["vehicles"]]
         return d
 
-    def replace(self, overrides: dict) -> "Case":
+    def replace(self, overrides: dict) -> Case:
         """A copy with dotted-key overrides, e.g. {"analysis.method": "implicit",
         "vehicles.speed_kmh": 80} (a vehicles field applies to every vehicle;
         "vehicles.0.speed_kmh" to one)."""

@@ -7,6 +7,7 @@ with status 2 and a message naming the field, the value and what is accepted
 (:class:`tivbi.errors.InputError`); any other exception is a bug: its traceback
 is printed with a line saying so, exit status 1.
 """
+
 from __future__ import annotations
 
 import argparse
@@ -17,48 +18,67 @@ import traceback
 from tivbi import __version__, progress
 from tivbi.errors import InputError
 
-
 COMMANDS: dict = {
     "run": (
         "run one case (default: the paper's) and write summary.json, results.h5, plots, a ParaView series",
-        "tivbi.commands", "add_run_arguments", "run",
+        "tivbi.commands",
+        "add_run_arguments",
+        "run",
     ),
     "study": (
         "run or resume a parameter study (built-in name or TOML): summary.csv, study.h5, figures",
-        "tivbi.commands", "add_study_arguments", "study",
+        "tivbi.commands",
+        "add_study_arguments",
+        "study",
     ),
     "plot": (
         "redraw the paper-style figures of a finished study folder",
-        "tivbi.commands", "add_plot_arguments", "plot",
+        "tivbi.commands",
+        "add_plot_arguments",
+        "plot",
     ),
     "show": (
         "render a run folder's bridge coloured by a stress field at its peak (PNG) and the crossing (GIF)",
-        "tivbi.io.show", "add_arguments", "run",
+        "tivbi.io.show",
+        "add_arguments",
+        "run",
     ),
     "presets": (
         "list the case, bridge, vehicle and study presets",
-        "tivbi.commands", "add_presets_arguments", "presets",
+        "tivbi.commands",
+        "add_presets_arguments",
+        "presets",
     ),
     "mesh": (
         "generate a box-girder shell mesh, check it and write it (.vtu, .msh)",
-        "tivbi.mesh.command", "add_arguments", "run",
+        "tivbi.mesh.command",
+        "add_arguments",
+        "run",
     ),
     "modes": (
         "modal table of a preset bridge (frequencies, effective masses, kinds); mode shapes to .vtu and PNG",
-        "tivbi.modal.command", "add_modes_arguments", "run_modes",
+        "tivbi.modal.command",
+        "add_modes_arguments",
+        "run_modes",
     ),
     "convergence": (
         "mesh convergence of a preset bridge's frequencies, or (--response) of a case's impact factor, "
         "deflections and stresses: table, observed order, Richardson limit, converged mesh",
-        "tivbi.commands", "add_convergence_arguments", "convergence",
+        "tivbi.commands",
+        "add_convergence_arguments",
+        "convergence",
     ),
     "roughness": (
         "plot left/right road roughness profiles for ISO 8608 grades (like the paper's Fig. 3)",
-        "tivbi.roughness.command", "add_arguments", "run",
+        "tivbi.roughness.command",
+        "add_arguments",
+        "run",
     ),
     "codes": (
         "print the design-code impact factors for a bridge (JTG D60, JRA, AASHTO, OHBDC, DIN 1072, EN 1991-2)",
-        "tivbi.response.codes", "add_cli_arguments", "run_cli",
+        "tivbi.response.codes",
+        "add_cli_arguments",
+        "run_cli",
     ),
 }
 
@@ -95,8 +115,11 @@ def main(argv: list[str] | None = None) -> int:
         return 130
     except Exception:  # noqa: BLE001 - anything else is a bug: show it whole
         traceback.print_exc()
-        print(f"tivbi {args.command}: this is a bug in tivbi {__version__}, not a problem with your input; "
-              "please report it with the traceback above", file=sys.stderr)
+        print(
+            f"tivbi {args.command}: this is a bug in tivbi {__version__}, not a problem with your input; "
+            "please report it with the traceback above",
+            file=sys.stderr,
+        )
         return 1
     finally:
         progress.enable(shown)

@@ -1,9 +1,10 @@
 """The user-facing commands over the pipeline: run, study, plot, presets."""
+
 from __future__ import annotations
 
-from tivbi.errors import InputError
-
 from pathlib import Path
+
+from tivbi.errors import InputError
 
 OVERRIDES = (
     ("--speed", "speed_kmh", float, "vehicle speed, km/h (every vehicle)"),
@@ -21,8 +22,13 @@ def add_run_arguments(p) -> None:
     p.add_argument("--preset", default="paper", help="case preset (see `tivbi presets`); default paper")
     for flag, _, kind, text in OVERRIDES:
         p.add_argument(flag, type=kind, help=text)
-    p.add_argument("--set", action="append", default=[], metavar="FIELD=VALUE",
-                   help="any case field, e.g. --set analysis.dt_s=0.001 (repeatable; value as TOML)")
+    p.add_argument(
+        "--set",
+        action="append",
+        default=[],
+        metavar="FIELD=VALUE",
+        help="any case field, e.g. --set analysis.dt_s=0.001 (repeatable; value as TOML)",
+    )
     p.add_argument("--out", help="output folder (default runs/CASE-NAME)")
     p.add_argument("--frames", type=int, default=60, help="snapshots for the ParaView series (0: none)")
 
@@ -43,8 +49,8 @@ def _parse_sets(items) -> dict:
 
 
 def build_case(args):
-    from tivbi.presets.cases import ALIASES, case
     from tivbi.case import Case
+    from tivbi.presets.cases import ALIASES, case
 
     overrides = {}
     for flag, alias, _, _ in OVERRIDES:
@@ -65,8 +71,11 @@ def _check_applies(args, built) -> None:
         if value is not None and kind != "box-girder":
             raise InputError(f"{flag} {value}: applies to box-girder bridges; this case's bridge.kind is {kind!r}")
     if args.tracks is not None and (built.roughness.smooth or built.roughness.profile_csv is not None):
-        why = "the road is smooth (roughness.grade = none)" if built.roughness.smooth else \
-            "a measured profile (roughness.profile_csv) gives the tracks"
+        why = (
+            "the road is smooth (roughness.grade = none)"
+            if built.roughness.smooth
+            else "a measured profile (roughness.profile_csv) gives the tracks"
+        )
         raise InputError(f"--tracks {args.tracks}: has no effect because {why}")
 
 
@@ -88,18 +97,24 @@ def run(args) -> int:
     check_out_folder(out, "--out")  # before simulating: a bad --out fails in a second, not after the run
     result, summary = run_case(case)
     files = write_run_folder(result, summary, out, pvd=bool(args.frames))
-    print(f"case {case.name}: {result.method}, {summary['n_steps']} steps of {summary['dt_s']:.2e} s, "
-          f"{summary['n_modes']} modes below {summary['cutoff_hz']:.1f} Hz, {summary['n_dof']} DOF")
+    print(
+        f"case {case.name}: {result.method}, {summary['n_steps']} steps of {summary['dt_s']:.2e} s, "
+        f"{summary['n_modes']} modes below {summary['cutoff_hz']:.1f} Hz, {summary['n_dof']} DOF"
+    )
     print(f"first frequencies (Hz): {', '.join(f'{f:.3f}' for f in summary['frequencies_hz'][:3])}")
     print(f"impact factor (high-pass 2 Hz, paper Eq. 10): {summary['impact_factor']:.4f}")
-    print(f"  definition (Eq. 8): {summary['impact_factors']['definition']:.4f}   "
-          f"JTG/T J21 (Eq. 9): {summary['impact_factors']['jtg-j21']:.4f}")
+    print(
+        f"  definition (Eq. 8): {summary['impact_factors']['definition']:.4f}   "
+        f"JTG/T J21 (Eq. 9): {summary['impact_factors']['jtg-j21']:.4f}"
+    )
     print(f"max dynamic mid-span deflection: {1e3 * summary['max_dynamic_deflection_m']:.4f} mm")
     print(f"max static mid-span deflection:  {1e3 * summary['max_static_deflection_m']:.4f} mm")
     print(f"max deck acceleration at mid-span: {summary['max_deck_acceleration_m_s2']:.4f} m/s^2")
     for c in summary["comfort"]:
-        print(f"vehicle {c['vehicle']} ({c['name']}) body heave: ISO 2631-1 Wk RMS {c['heave_wk_rms_m_s2']:.4f} m/s^2, "
-              f"VDV {c['heave_wk_vdv_m_s1_75']:.4f} m/s^1.75")
+        print(
+            f"vehicle {c['vehicle']} ({c['name']}) body heave: ISO 2631-1 Wk RMS {c['heave_wk_rms_m_s2']:.4f} m/s^2, "
+            f"VDV {c['heave_wk_vdv_m_s1_75']:.4f} m/s^1.75"
+        )
     if summary["stresses"]:
         print(_stress_table(summary["stresses"]))
     print("wrote " + ", ".join(str(f) for f in files))
@@ -108,8 +123,10 @@ def run(args) -> int:
 
 def _stress_table(stresses: dict) -> str:
     """The stress points of a run summary as aligned text (MPa; kN for forces)."""
-    lines = [f"{'stress point':28s} {'component':>10s} {'max':>10s} {'min':>10s} {'static':>10s} {'impact':>8s}"
-             f" {'damage/crossing':>16s}"]
+    lines = [
+        f"{'stress point':28s} {'component':>10s} {'max':>10s} {'min':>10s} {'static':>10s} {'impact':>8s}"
+        f" {'damage/crossing':>16s}"
+    ]
     for name, s in stresses.items():
         force = s["component"] == "N"
         unit, scale = ("kN", 1e-3) if force else ("MPa", 1e-6)
@@ -117,16 +134,21 @@ def _stress_table(stresses: dict) -> str:
         static = max(s[f"static_max_{key}"], s[f"static_min_{key}"], key=abs)
         damage = f"{s['fatigue']['damage_per_crossing']:.3e}" if "fatigue" in s else "-"
         mu = f"{s['impact_factor']:.4f}" if "impact_factor" in s else "-"
-        lines.append(f"{name:28s} {s['component']:>10s} {scale * s[f'max_{key}']:10.4f} {scale * s[f'min_{key}']:10.4f}"
-                     f" {scale * static:10.4f} {mu:>8s} {damage:>16s}  {unit}")
+        lines.append(
+            f"{name:28s} {s['component']:>10s} {scale * s[f'max_{key}']:10.4f} {scale * s[f'min_{key}']:10.4f}"
+            f" {scale * static:10.4f} {mu:>8s} {damage:>16s}  {unit}"
+        )
     return "\n".join(lines)
 
 
 def add_study_arguments(p) -> None:
     p.add_argument("study", help="built-in study name (see `tivbi presets`) or a study TOML file")
     p.add_argument("--workers", type=int, default=1, help="worker processes (default 1)")
-    p.add_argument("--executor", choices=("serial", "processes", "dask"),
-                   help="default: serial for 1 worker, processes for more, dask with --scheduler")
+    p.add_argument(
+        "--executor",
+        choices=("serial", "processes", "dask"),
+        help="default: serial for 1 worker, processes for more, dask with --scheduler",
+    )
     p.add_argument("--scheduler", help="Dask scheduler address, e.g. tcp://host:8786")
     p.add_argument("--samples", type=int, help="roughness samples per condition (overrides the study)")
     p.add_argument("--out", help="output folder (default studies/STUDY-NAME)")
@@ -139,7 +161,6 @@ def study(args) -> int:
     from tivbi.io.plots import plot_paper_figures
     from tivbi.response import design_code_table
     from tivbi.study import load_study, run_study
-
     from tivbi.study.execute import check_study_folder
 
     if args.workers < 1:
@@ -154,8 +175,10 @@ def study(args) -> int:
     print(f"study {spec.name}: {len(rows)} conditions x {spec.samples} samples -> {csv_path}")
     for row in rows:
         label = ", ".join(f"{k}={row[k]}" for k in spec.varied_fields())
-        print(f"  {label}: impact factor mean {float(row['impact_factor_mean']):.4f}, "
-              f"max {float(row['impact_factor_max']):.4f}")
+        print(
+            f"  {label}: impact factor mean {float(row['impact_factor_mean']):.4f}, "
+            f"max {float(row['impact_factor_max']):.4f}"
+        )
     if figures:
         print("figures: " + ", ".join(str(f) for f in figures))
     return 0
@@ -193,8 +216,12 @@ def presets(args) -> int:
     from tivbi.study import study_names
     from tivbi.vehicles import preset_names
 
-    for kind, names in (("cases", case_names()), ("bridges", bridge_names()), ("vehicles", preset_names()),
-                        ("studies", study_names())):
+    for kind, names in (
+        ("cases", case_names()),
+        ("bridges", bridge_names()),
+        ("vehicles", preset_names()),
+        ("studies", study_names()),
+    ):
         print(f"{kind}: {', '.join(names)}")
     return 0
 
@@ -203,14 +230,26 @@ def add_convergence_arguments(p) -> None:
     from tivbi.modal.command import add_convergence_arguments as frequency_arguments
 
     frequency_arguments(p)
-    p.add_argument("--response", action="store_true",
-                   help="the coupled response of a case (--preset, default paper) instead of the frequencies")
+    p.add_argument(
+        "--response",
+        action="store_true",
+        help="the coupled response of a case (--preset, default paper) instead of the frequencies",
+    )
     p.add_argument("--preset", default="paper", help="with --response: the case preset (default paper)")
     p.add_argument("--method", help="with --response: modal, implicit or explicit (default the case's)")
-    p.add_argument("--set", action="append", default=[], metavar="FIELD=VALUE",
-                   help="with --response: any case field (repeatable; value as TOML)")
-    p.add_argument("--tolerance", type=float, default=0.02,
-                   help="with --response: relative tolerance of the converged-mesh rule (default 0.02)")
+    p.add_argument(
+        "--set",
+        action="append",
+        default=[],
+        metavar="FIELD=VALUE",
+        help="with --response: any case field (repeatable; value as TOML)",
+    )
+    p.add_argument(
+        "--tolerance",
+        type=float,
+        default=0.02,
+        help="with --response: relative tolerance of the converged-mesh rule (default 0.02)",
+    )
 
 
 def convergence(args) -> int:
@@ -232,14 +271,30 @@ def convergence(args) -> int:
     conv = response_convergence(base, args.sizes, args.method)
     h = coarsest_converged(conv, RULE_FIELDS, tol)
     check_out.mkdir(parents=True, exist_ok=True)
-    text = conv.markdown() + (f"\ncoarsest mesh with {', '.join(RULE_FIELDS)} within {100 * tol:g} % of the "
-                              f"reference (Richardson limit, else the finest mesh): h = {h:g} m\n")
+    text = conv.markdown() + (
+        f"\ncoarsest mesh with {', '.join(RULE_FIELDS)} within {100 * tol:g} % of the "
+        f"reference (Richardson limit, else the finest mesh): h = {h:g} m\n"
+    )
     (out / "response_convergence.md").write_text(text)
-    (out / "response_convergence.json").write_text(json.dumps({
-        "case": base.to_dict(), "sizes_m": conv.sizes_m.tolist(), "dof": conv.dof.tolist(),
-        "seconds": conv.seconds.tolist(), "peak_rss_gib": conv.peak_rss_gib.tolist(), "fields": conv.fields,
-        "values": conv.values.tolist(), "order": conv.order.tolist(), "richardson": conv.richardson.tolist(),
-        "converged_h_m": h, "tolerance": tol}, indent=1, default=float))
+    (out / "response_convergence.json").write_text(
+        json.dumps(
+            {
+                "case": base.to_dict(),
+                "sizes_m": conv.sizes_m.tolist(),
+                "dof": conv.dof.tolist(),
+                "seconds": conv.seconds.tolist(),
+                "peak_rss_gib": conv.peak_rss_gib.tolist(),
+                "fields": conv.fields,
+                "values": conv.values.tolist(),
+                "order": conv.order.tolist(),
+                "richardson": conv.richardson.tolist(),
+                "converged_h_m": h,
+                "tolerance": tol,
+            },
+            indent=1,
+            default=float,
+        )
+    )
     print(text)
     print(f"wrote {out / 'response_convergence.md'}, response_convergence.json")
     return 0

@@ -10,6 +10,7 @@ differences change sign). :func:`coarsest_converged` picks the default mesh: the
 coarsest h whose responses are within a tolerance of the reference (the
 Richardson limit where it exists, else the finest mesh).
 """
+
 from __future__ import annotations
 
 import math
@@ -52,9 +53,10 @@ class ResponseConvergence:
     def markdown(self) -> str:
         head = "| h (m) | DOF | time (s) | peak RSS (GiB) | " + " | ".join(self.fields) + " |\n"
         head += "|---" * (4 + len(self.fields)) + "|\n"
-        body = "".join(f"| {h:g} | {d} | {s:.1f} | {m:.2f} | " + " | ".join(f"{v:.6g}" for v in row) + " |\n"
-                       for h, d, s, m, row in zip(self.sizes_m, self.dof, self.seconds, self.peak_rss_gib,
-                                                  self.values))
+        body = "".join(
+            f"| {h:g} | {d} | {s:.1f} | {m:.2f} | " + " | ".join(f"{v:.6g}" for v in row) + " |\n"
+            for h, d, s, m, row in zip(self.sizes_m, self.dof, self.seconds, self.peak_rss_gib, self.values)
+        )
         body += "| observed order p | | | | " + " | ".join(f"{p:.2f}" for p in self.order) + " |\n"
         body += "| Richardson limit | | | | " + " | ".join(f"{r:.6g}" for r in self.richardson) + " |\n"
         return head + body
@@ -68,15 +70,18 @@ def response_convergence(case: Case, sizes, method: str | None = None) -> Respon
     """Run ``case`` at every girder element size in ``sizes`` (m; three or more, the
     three finest in a common ratio) and tabulate its responses."""
     if case.bridge.kind != "box-girder":
-        raise InputError(f"bridge.kind = {case.bridge.kind!r}: mesh convergence varies bridge.h_m of a "
-                         "box-girder bridge")
+        raise InputError(
+            f"bridge.kind = {case.bridge.kind!r}: mesh convergence varies bridge.h_m of a box-girder bridge"
+        )
     sizes = np.array(sorted({float(h) for h in sizes}, reverse=True))
     if len(sizes) < 3 or not (sizes > 0).all():
         raise InputError(f"--sizes = {sizes.tolist()}: give three or more positive element sizes (m)")
     ratios = sizes[-3:-1] / sizes[-2:]
     if abs(ratios[0] - ratios[1]) > 1e-6 * ratios[0]:
-        raise InputError(f"--sizes = {sizes.tolist()}: the three finest must have a common ratio "
-                         f"(got {ratios.tolist()}) for the observed order")
+        raise InputError(
+            f"--sizes = {sizes.tolist()}: the three finest must have a common ratio "
+            f"(got {ratios.tolist()}) for the observed order"
+        )
     rows, dof, seconds, rss = [], [], [], []
     for h in sizes:
         sized = case.replace({"bridge.h_m": float(h)})
@@ -86,16 +91,30 @@ def response_convergence(case: Case, sizes, method: str | None = None) -> Respon
         seconds.append(time.perf_counter() - start)
         rss.append(_peak_rss_gib())
         dof.append(summary["n_dof"])
-        row = {**tabulated(summary), "max_static_deflection_m": summary["max_static_deflection_m"],
-               **{f"impact_factor_{k.replace('-', '_')}": v for k, v in summary["impact_factors"].items()
-                  if k != "highpass"}}
+        row = {
+            **tabulated(summary),
+            "max_static_deflection_m": summary["max_static_deflection_m"],
+            **{
+                f"impact_factor_{k.replace('-', '_')}": v
+                for k, v in summary["impact_factors"].items()
+                if k != "highpass"
+            },
+        }
         rows.append(row)
         forget_bridges()
     fields = tuple(rows[0])
     values = np.array([[r[f] for f in fields] for r in rows])
     orders = [observed_order(*values[-3:, j], ratios[0]) for j in range(len(fields))]
-    return ResponseConvergence(sizes, np.array(dof), np.array(seconds), np.array(rss), fields, values,
-                               np.array([o[0] for o in orders]), np.array([o[1] for o in orders]))
+    return ResponseConvergence(
+        sizes,
+        np.array(dof),
+        np.array(seconds),
+        np.array(rss),
+        fields,
+        values,
+        np.array([o[0] for o in orders]),
+        np.array([o[1] for o in orders]),
+    )
 
 
 def coarsest_converged(conv: ResponseConvergence, fields=RULE_FIELDS, tol: float = 0.02) -> float:

@@ -1,6 +1,7 @@
 """Developer checks: ``python -m tivbi.devtools imports`` verifies that every
 module imports only from its own layer or the layers below it (the data flow of
 the README's module table), function-level imports included."""
+
 from __future__ import annotations
 
 import ast
@@ -44,8 +45,11 @@ def _imported_units(tree: ast.AST) -> set[str]:
         if isinstance(node, ast.Import):
             names = [a.name for a in node.names]
         elif isinstance(node, ast.ImportFrom) and node.level == 0 and node.module:
-            names = [node.module] + [f"{node.module}.{a.name}" for a in node.names] if node.module == "tivbi" \
+            names = (
+                [node.module] + [f"{node.module}.{a.name}" for a in node.names]
+                if node.module == "tivbi"
                 else [node.module]
+            )
         else:
             continue
         for name in names:
@@ -70,8 +74,10 @@ def upward_imports() -> list[str]:
         tree = ast.parse(path.read_text(), filename=str(path))
         for other in sorted(_imported_units(tree) & known):
             if layer_of(other) > here:
-                problems.append(f"{path.relative_to(ROOT.parent)} imports tivbi.{other} "
-                                f"(layer {here} {unit} -> layer {layer_of(other)} {other})")
+                problems.append(
+                    f"{path.relative_to(ROOT.parent)} imports tivbi.{other} "
+                    f"(layer {here} {unit} -> layer {layer_of(other)} {other})"
+                )
     return problems
 
 

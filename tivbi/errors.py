@@ -4,6 +4,7 @@ The command line reports these (and only these) without a traceback, exit status
 2; every other exception is a bug in tivbi and prints its traceback. Messages
 name the field, the value and what is accepted (and the file, where there is one).
 """
+
 from __future__ import annotations
 
 

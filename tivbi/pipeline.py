@@ -1,8 +1,9 @@
 """One case end to end: simulate, impact factors, and the run folder.
 
-    summary = run_case(case)                 # numbers only (what studies store)
-    write_run_folder(result, summary, out)   # summary.json, results.h5, PNGs, .pvd
+summary = run_case(case)                 # numbers only (what studies store)
+write_run_folder(result, summary, out)   # summary.json, results.h5, PNGs, .pvd
 """
+
 from __future__ import annotations
 
 import functools
@@ -15,11 +16,10 @@ from pathlib import Path
 import numpy as np
 
 from tivbi import __version__
-from tivbi.fem import solvers
-from tivbi.response import comfort_report, fatigue_report, impact_factor_from_signals
-
 from tivbi.case import BridgeCase, Case
+from tivbi.fem import solvers
 from tivbi.presets import case_bridge
+from tivbi.response import comfort_report, fatigue_report, impact_factor_from_signals
 from tivbi.vbi import DeckBridge, simulate
 
 #: impact-factor evaluations every run reports; the first is "the" impact factor
@@ -35,8 +35,9 @@ def impact_factors(t_s, dynamic, static, cutoff_hz=2.0) -> dict:
     for method, default_cutoff in IMPACT_METHODS:
         cutoff = cutoff_hz if method == "highpass" else default_cutoff
         kwargs = {"cutoff_hz": cutoff} if cutoff is not None else {}
-        out[method] = float(impact_factor_from_signals(t_s, sign * dynamic, sign * static, method=method,
-                                                       **kwargs).value)
+        out[method] = float(
+            impact_factor_from_signals(t_s, sign * dynamic, sign * static, method=method, **kwargs).value
+        )
     return out
 
 
@@ -49,20 +50,29 @@ def stress_summary(result, cutoff_hz=2.0) -> dict:
         spec, s, st = mon.case, result.stresses[:, j], result.static_stresses[:, j]
         unit = "n" if spec.component == "N" else "pa"
         entry = {
-            "component": spec.component, "surface": spec.surface, "part": spec.part, "element_kind": mon.kind,
-            "element": mon.element, "centre_m": list(mon.centre_m),
-            f"max_{unit}": float(s.max()), f"min_{unit}": float(s.min()),
-            f"static_max_{unit}": float(st.max()), f"static_min_{unit}": float(st.min()),
+            "component": spec.component,
+            "surface": spec.surface,
+            "part": spec.part,
+            "element_kind": mon.kind,
+            "element": mon.element,
+            "centre_m": list(mon.centre_m),
+            f"max_{unit}": float(s.max()),
+            f"min_{unit}": float(s.min()),
+            f"static_max_{unit}": float(st.max()),
+            f"static_min_{unit}": float(st.min()),
         }
         if np.abs(st).max() > 0.0:
             factors = impact_factors(result.t_s, s, st, cutoff_hz)
             entry.update(impact_factor=factors["highpass"], impact_factors=factors)
         if spec.detail_category is not None:
             report = fatigue_report(s, spec.detail_category)
-            entry["fatigue"] = {"detail_category_mpa": spec.detail_category,
-                                "damage_per_crossing": report.damage_per_crossing,
-                                "crossings_to_failure": report.crossings_to_failure,
-                                "max_range_pa": report.max_range_pa, "cycles": float(report.cycles.total)}
+            entry["fatigue"] = {
+                "detail_category_mpa": spec.detail_category,
+                "damage_per_crossing": report.damage_per_crossing,
+                "crossings_to_failure": report.crossings_to_failure,
+                "max_range_pa": report.max_range_pa,
+                "cycles": float(report.cycles.total),
+            }
         out[spec.name] = entry
     return out
 
@@ -73,8 +83,15 @@ def comfort_summary(result) -> list[dict]:
     for i, vc in enumerate(result.case.vehicles):
         heave = result.vehicle_accelerations[:, start]
         report = comfort_report(heave, result.dt_s, "Wk")
-        out.append({"vehicle": i, "name": vc.vehicle, "heave_peak_m_s2": float(np.abs(heave).max()),
-                    "heave_wk_rms_m_s2": report.rms_m_s2, "heave_wk_vdv_m_s1_75": report.vdv_m_s1_75})
+        out.append(
+            {
+                "vehicle": i,
+                "name": vc.vehicle,
+                "heave_peak_m_s2": float(np.abs(heave).max()),
+                "heave_wk_rms_m_s2": report.rms_m_s2,
+                "heave_wk_vdv_m_s1_75": report.vdv_m_s1_75,
+            }
+        )
         start += result.info["vehicle_dofs"][i]
     return out
 
@@ -102,9 +119,11 @@ def tabulated(summary: dict) -> dict[str, float]:
     """The numbers of a run summary a study tabulates (mean, max, min, std over
     seeds): the impact factor and deflection, the deck acceleration, and per
     stress point its peak, impact factor and fatigue damage."""
-    out = {"impact_factor": summary["impact_factor"],
-           "max_dynamic_deflection_m": summary["max_dynamic_deflection_m"],
-           "max_deck_acceleration_m_s2": summary["max_deck_acceleration_m_s2"]}
+    out = {
+        "impact_factor": summary["impact_factor"],
+        "max_dynamic_deflection_m": summary["max_dynamic_deflection_m"],
+        "max_deck_acceleration_m_s2": summary["max_deck_acceleration_m_s2"],
+    }
     for name, s in summary.get("stresses", {}).items():
         unit = "n" if s["component"] == "N" else "pa"
         out[f"{name}_max_abs_{unit}"] = max(s[f"max_{unit}"], -s[f"min_{unit}"])
@@ -141,8 +160,15 @@ def simulate_case(case: Case, method: str | None = None):
 def bridge_store_key(spec: BridgeCase) -> str:
     """Folder name for the stored modes and flexibilities of a bridge: its inputs, the
     code version, the solver backend and the Taichi arch."""
-    text = json.dumps({"bridge": asdict(spec), "version": __version__, "solver": solvers.default_backend(),
-                       "arch": os.environ.get("TIVBI_ARCH", "cpu")}, sort_keys=True)
+    text = json.dumps(
+        {
+            "bridge": asdict(spec),
+            "version": __version__,
+            "solver": solvers.default_backend(),
+            "arch": os.environ.get("TIVBI_ARCH", "cpu"),
+        },
+        sort_keys=True,
+    )
     return hashlib.sha1(text.encode()).hexdigest()[:16]
 
 

@@ -4,6 +4,7 @@ time when it ends (stderr), and tqdm bars for step loops.
 Off by default (library use, tests, study workers); the command line turns it on
 (:func:`enable`), as does ``TIVBI_PROGRESS=1``.
 """
+
 from __future__ import annotations
 
 import os
@@ -47,5 +48,12 @@ def phase(what: str):
 
 def bar(total: int, what: str, unit: str = "step"):
     """A tqdm bar over ``total`` items when progress is on, else a silent stand-in."""
-    return tqdm(total=total, desc=f"tivbi: {what}", unit=unit, leave=False, file=sys.stderr,
-                disable=not _state["on"], mininterval=0.5)
+    return tqdm(
+        total=total,
+        desc=f"tivbi: {what}",
+        unit=unit,
+        leave=False,
+        file=sys.stderr,
+        disable=not _state["on"],
+        mininterval=0.5,
+    )

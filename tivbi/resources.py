@@ -4,6 +4,7 @@ The limit is ``TIVBI_MEMORY_GB`` (GiB) if set, else 80 % of the memory available
 when the process asks (``MemAvailable`` of /proc/meminfo; 80 % of the physical
 memory where that is not readable).
 """
+
 from __future__ import annotations
 
 import os

@@ -1,18 +1,18 @@
 """Cross-section and material data of the elements (SI units): plain data, shared
 by the mesh (sections per element) and the finite elements."""
-from __future__ import annotations
 
-from tivbi import validate
-from tivbi.errors import InputError
+from __future__ import annotations
 
 from dataclasses import dataclass
 from typing import ClassVar
 
+from tivbi import validate
+from tivbi.errors import InputError
+
 
 def _check_positive(obj, names, allow_zero=()):
     for name in names:
-        validate.number(f"{type(obj).__name__}.{name}", getattr(obj, name), minimum=0.0,
-                        strict=name not in allow_zero)
+        validate.number(f"{type(obj).__name__}.{name}", getattr(obj, name), minimum=0.0, strict=name not in allow_zero)
 
 
 @dataclass(frozen=True)

@@ -1,6 +1,7 @@
 """Checks of input values where they enter: numbers, choices, flags, files and
 folders. Every failure raises :class:`tivbi.errors.InputError` whose message
 names the field, the value and what is accepted (and the file, ``origin``)."""
+
 from __future__ import annotations
 
 import math
@@ -17,8 +18,18 @@ def _where(field: str, origin: str | None) -> str:
     return f"{origin}: {field}" if origin else field
 
 
-def number(field: str, value, *, minimum=None, maximum=None, strict: bool = False, allow_none: bool = False,
-           integer: bool = False, unit: str | None = None, origin: str | None = None):
+def number(
+    field: str,
+    value,
+    *,
+    minimum=None,
+    maximum=None,
+    strict: bool = False,
+    allow_none: bool = False,
+    integer: bool = False,
+    unit: str | None = None,
+    origin: str | None = None,
+):
     """``value`` as a float (an int with ``integer``), finite, >= ``minimum`` (> with
     ``strict``) and <= ``maximum``; None passes with ``allow_none``; ``unit`` (e.g.
     'm', 'Hz') is named in the message."""
@@ -113,6 +124,5 @@ def writable_folder(field: str, path) -> Path:
 def safe_name(field: str, value) -> str:
     """A name usable as one folder name: no path separators, not '.', '..' or empty."""
     if not isinstance(value, str) or not value or value in (".", "..") or any(c in value for c in "/\\\0"):
-        raise InputError(f"{field} = {value!r}: must be a plain name (letters, digits, '-', '_', '.'; "
-                         "no '/' or '..')")
+        raise InputError(f"{field} = {value!r}: must be a plain name (letters, digits, '-', '_', '.'; no '/' or '..')")
     return value

@@ -6,12 +6,14 @@ flexibility blocks per DOF set) until the model changes, and, with a store
 folder attached (:meth:`FreeSystem.attach_store`), keeps modes and flexibility
 blocks on disk for other processes working on the same bridge.
 """
+
 from __future__ import annotations
 
 import hashlib
 import os
+from collections.abc import Callable
 from pathlib import Path
-from typing import TYPE_CHECKING, Callable
+from typing import TYPE_CHECKING
 
 import numpy as np
 import scipy.sparse as sp
@@ -35,7 +37,7 @@ class FreeSystem:
     (:func:`tivbi.fem.solvers.backend_names`; default ``TIVBI_SOLVER`` or the fastest).
     """
 
-    def __init__(self, model: "Model", free: np.ndarray, backend: str | None = None):
+    def __init__(self, model: Model, free: np.ndarray, backend: str | None = None):
         self.model = model
         self.free = free
         self.n = len(free)
@@ -164,8 +166,9 @@ class FreeSystem:
             self._modes[key] = arrays["frequencies_hz"], arrays["vectors"]
         return self._modes[key]
 
-    def flexibility(self, dofs: np.ndarray, k_coef: float = 1.0, m_coef: float = 0.0,
-                    lumped: bool = False) -> np.ndarray:
+    def flexibility(
+        self, dofs: np.ndarray, k_coef: float = 1.0, m_coef: float = 0.0, lumped: bool = False
+    ) -> np.ndarray:
         """(k_coef K + m_coef M)^-1 at the free DOF numbers ``dofs`` (|S|, |S|), from
         multi-RHS solves in chunks: memory O(factor + |S|^2 + n_free x chunk), never
         n_free x |S|. Kept per DOF set and matrix."""

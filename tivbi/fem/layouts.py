@@ -20,6 +20,7 @@ fields.
 * ``LINE_END_FORCES`` (N, Vy, Vz, T, My, Mz): the section forces at each end of a
   line element (``stress_kernels.line_end_forces``), element axes, N and N m.
 """
+
 from __future__ import annotations
 
 import numpy as np
@@ -63,10 +64,19 @@ class Layout:
 SHELL_MATERIAL = Layout("E", "nu", "t", "rho")
 
 SHELL_GEOM = Layout(
-    "e1x", "e1y", "e1z",
-    "e2x", "e2y", "e2z",
-    "e3x", "e3y", "e3z",
-    "z0", "z1", "z2", "z3",
+    "e1x",
+    "e1y",
+    "e1z",
+    "e2x",
+    "e2y",
+    "e2z",
+    "e3x",
+    "e3y",
+    "e3z",
+    "z0",
+    "z1",
+    "z2",
+    "z3",
 )
 
 LINE_PROPS = Layout("kind", "E", "G", "A", "Iy", "Iz", "J", "rho")

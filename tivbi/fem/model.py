@@ -3,6 +3,7 @@
 Node DOFs (6 per node, global axes): ux, uy, uz (m), rx, ry, rz (rad, rotation
 vector). Flat DOF index = 6 * node + dof.
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass
@@ -11,13 +12,13 @@ import numpy as np
 import scipy.sparse as sp
 
 from tivbi import backend, progress
+from tivbi.errors import InputError, SingularModelError
 from tivbi.fem import layouts, line_kernels, shell_kernels, solvers, stress
 from tivbi.fem.assembly import BlockPattern
-from tivbi.fem.operator import ElementOperator, dense_products
-from tivbi.sections import BeamSection, ShellSection, TrussSection
-from tivbi.errors import InputError, SingularModelError
 from tivbi.fem.free_system import FreeSystem
+from tivbi.fem.operator import ElementOperator, dense_products
 from tivbi.fem.supports import DOF_NAMES, check_connected_parts, dof_indices
+from tivbi.sections import BeamSection, ShellSection, TrussSection
 
 DRILLING_FACTOR = 0.1  # drilling penalty modulus / in-plane shear modulus G (see shell_kernels)
 
@@ -286,9 +287,7 @@ class Model:
 
     def _pattern(self) -> BlockPattern:
         if "pattern" not in self._cache:
-            self._cache["pattern"] = BlockPattern(
-                self.n_nodes, [self.shells.connectivity, self._line_data()[0]]
-            )
+            self._cache["pattern"] = BlockPattern(self.n_nodes, [self.shells.connectivity, self._line_data()[0]])
         return self._cache["pattern"]
 
     # ---- global matrices and operators -----------------------------------
@@ -364,8 +363,9 @@ class Model:
             if len(loose):
                 node, dof = loose[0]
                 raise SingularModelError(f"node {node} DOF {DOF_NAMES[dof]} has no stiffness (a mechanism)")
-            check_connected_parts(self._pattern().node_graph(), used, self._nodes, self._fixed, self._springs,
-                                  inactive, self._node_tags())
+            check_connected_parts(
+                self._pattern().node_graph(), used, self._nodes, self._fixed, self._springs, inactive, self._node_tags()
+            )
             self._cache["free"] = np.flatnonzero(~(self._fixed | inactive).ravel())
         return self._cache["free"]
 

@@ -19,6 +19,7 @@ normal from the diagonals, (p2 - p0) x (p3 - p1): "top" is +t/2 along it):
 
 The global tensor is R^T sigma_local R.
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass
@@ -75,7 +76,7 @@ class LinearRows(NamedTuple):
     point): value_i = sum_j weights[i, j] * u_flat[dofs[i, j]] (u_flat[6 * node +
     dof]); rows may be padded with zero weights."""
 
-    dofs: np.ndarray     # (m, k) int64 flat DOF ids
+    dofs: np.ndarray  # (m, k) int64 flat DOF ids
     weights: np.ndarray  # (m, k)
 
     def evaluate(self, u) -> np.ndarray:
@@ -158,8 +159,14 @@ def _compute_operator(model, at: str, ids: np.ndarray) -> np.ndarray:
         xe = np.ascontiguousarray(model.nodes[shells.connectivity[ids]])
         mat = layouts.shell_material_rows(shells.sections)[shells.section_index[ids]]
         stress_kernels.shell_resultant_operator(
-            xe, np.ascontiguousarray(mat), np.ascontiguousarray(geom[ids]), DRILLING_FACTOR,
-            np.ascontiguousarray(pts), op, np.zeros((ne, 16, 4)), np.zeros((ne, 4, 16)),
+            xe,
+            np.ascontiguousarray(mat),
+            np.ascontiguousarray(geom[ids]),
+            DRILLING_FACTOR,
+            np.ascontiguousarray(pts),
+            op,
+            np.zeros((ne, 16, 4)),
+            np.zeros((ne, 4, 16)),
         )
     return op
 
@@ -168,7 +175,7 @@ def shell_frames(model) -> np.ndarray:
     """(ne, 3, 3) element frames, rows e1, e2, e3 in global axes."""
     _, geom = model._shell_data("K")
     g = layouts.SHELL_GEOM
-    return np.ascontiguousarray(geom[:, g.e1x:g.e3z + 1]).reshape(-1, 3, 3)
+    return np.ascontiguousarray(geom[:, g.e1x : g.e3z + 1]).reshape(-1, 3, 3)
 
 
 def shell_thickness(model) -> np.ndarray:
@@ -192,9 +199,9 @@ def shell_resultants(model, u, at: str = "centre") -> ShellResultants:
     res, _ = _resultant_values(model, u, at, "shell_resultants")
     r = layouts.SHELL_RESULTANTS
     return ShellResultants(
-        N=res[..., r.Nxx:r.Nxy + 1],
-        M=res[..., r.Mxx:r.Mxy + 1],
-        Q=res[..., r.Qxz:r.Qyz + 1],
+        N=res[..., r.Nxx : r.Nxy + 1],
+        M=res[..., r.Mxx : r.Mxy + 1],
+        Q=res[..., r.Qxz : r.Qyz + 1],
         frames=shell_frames(model),
         thickness=shell_thickness(model),
     )
@@ -278,8 +285,12 @@ def line_axial_rows(model, elements, kind: str = "truss") -> LinearRows:
     """Rows of the axial force N = E A / L e . (u2 - u1) (N, tension positive) of
     trusses (``kind`` 'truss') or beams ('beam') ``elements`` (m,): (m, 24) padded."""
     es = model.trusses if kind == "truss" else model.beams
-    _need(len(es), f"{kind}es" if kind == "truss" else "beams", "line_axial_rows",
-          "add_trusses" if kind == "truss" else "add_beams")
+    _need(
+        len(es),
+        f"{kind}es" if kind == "truss" else "beams",
+        "line_axial_rows",
+        "add_trusses" if kind == "truss" else "add_beams",
+    )
     ids = np.atleast_1d(np.asarray(elements, dtype=np.int64))
     bad = ids[(ids < 0) | (ids >= len(es))]
     if len(bad):
@@ -307,8 +318,12 @@ def line_forces(model, u) -> tuple[np.ndarray, bool]:
         backend.ensure()
         xe = np.ascontiguousarray(model.nodes[conn])
         stress_kernels.line_end_forces(
-            xe, np.ascontiguousarray(up), np.ascontiguousarray(ke), np.ascontiguousarray(conn, dtype=np.int32),
-            _node_major(batch), out,
+            xe,
+            np.ascontiguousarray(up),
+            np.ascontiguousarray(ke),
+            np.ascontiguousarray(conn, dtype=np.int32),
+            _node_major(batch),
+            out,
         )
     return out, single
 
@@ -324,7 +339,7 @@ def truss_forces(model, u) -> np.ndarray:
     nb, nt = len(model.beams), len(model.trusses)
     _need(nt, "trusses", "truss_forces", "add_trusses")
     out, single = line_forces(model, u)
-    axial = out[:, nb:nb + nt, 1, layouts.LINE_END_FORCES.N]
+    axial = out[:, nb : nb + nt, 1, layouts.LINE_END_FORCES.N]
     return axial[0] if single else axial
 
 
@@ -385,9 +400,7 @@ def nodal_average(model, values, tags=None, axis=None) -> np.ndarray:
     w = shell_areas(model) * use
     vv = np.moveaxis(v, axis, 0)  # (ne, ...)
     conn = shells.connectivity
-    incidence = sp.csr_matrix(
-        (np.repeat(w, 4), (conn.ravel(), np.repeat(np.arange(ne), 4))), shape=(model.n_nodes, ne)
-    )
+    incidence = sp.csr_matrix((np.repeat(w, 4), (conn.ravel(), np.repeat(np.arange(ne), 4))), shape=(model.n_nodes, ne))
     num = incidence @ vv.reshape(ne, -1)
     den = np.asarray(incidence.sum(axis=1)).ravel()
     with np.errstate(invalid="ignore", divide="ignore"):

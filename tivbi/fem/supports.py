@@ -1,4 +1,5 @@
 """Supports: DOF names, and the check that supports remove every rigid-body motion."""
+
 from __future__ import annotations
 
 import numpy as np
@@ -7,8 +8,6 @@ from scipy.sparse.csgraph import connected_components
 from tivbi.errors import InputError, SingularModelError
 
 DOF_NAMES = ("ux", "uy", "uz", "rx", "ry", "rz")
-
-
 
 
 def dof_indices(dofs) -> list[int]:
@@ -81,8 +80,15 @@ def check_rigid_body(nodes: np.ndarray, fixed: np.ndarray, springs: np.ndarray, 
         )
 
 
-def check_connected_parts(graph, used: np.ndarray, nodes: np.ndarray, fixed: np.ndarray, springs: np.ndarray,
-                          inactive: np.ndarray, node_tags: np.ndarray) -> None:
+def check_connected_parts(
+    graph,
+    used: np.ndarray,
+    nodes: np.ndarray,
+    fixed: np.ndarray,
+    springs: np.ndarray,
+    inactive: np.ndarray,
+    node_tags: np.ndarray,
+) -> None:
     """Raise SingularModelError if any connected part of the mesh (nodes linked by
     elements, ``graph`` (n, n)) keeps a rigid-body motion free: a part not attached to
     the rest or to the supports has zero-frequency modes and no static solution."""

@@ -25,15 +25,15 @@ curve labels, so no two conditions share a curve. Figures are matplotlib
 ``Figure`` objects rendered with Agg (no pyplot, no display), written to a
 temporary file and renamed into place; the format follows the path's suffix.
 """
-from __future__ import annotations
 
-from tivbi.errors import InputError
+from __future__ import annotations
 
 import math
 from pathlib import Path
 
 import numpy as np
 
+from tivbi.errors import InputError
 from tivbi.io.results import atomic_path
 
 SPEED = "vehicles.speed_kmh"
@@ -46,6 +46,7 @@ _PANEL_LETTERS = "abcdefghijklmnopqrstuvwxyz"
 
 # ---- one run ---------------------------------------------------------------------------------------------
 
+
 def plot_history(result, path, impact=None) -> Path:
     """Mid-span deflection (mm, downward positive) and the static influence-surface curve vs time (s).
 
@@ -56,17 +57,31 @@ def plot_history(result, path, impact=None) -> Path:
     """
     t = np.asarray(result.t_s, dtype=float)
     if impact is not None and np.shape(impact.t) != t.shape:
-        raise InputError(f"impact: its record has {np.size(impact.t)} samples, the result {t.size}; "
-                         "pass the impact factor of this result")
+        raise InputError(
+            f"impact: its record has {np.size(impact.t)} samples, the result {t.size}; "
+            "pass the impact factor of this result"
+        )
     fig, (ax,) = _figure(1, 1, 9.0, 4.2)
     ax.plot(t, 1e3 * result.midspan_deflection_m, lw=1.0, color="C0", label="dynamic (coupled simulation)")
-    ax.plot(t, 1e3 * result.static_midspan_deflection_m, lw=1.2, ls="--", color="C1",
-            label="static (influence surface, static wheel loads)")
+    ax.plot(
+        t,
+        1e3 * result.static_midspan_deflection_m,
+        lw=1.2,
+        ls="--",
+        color="C1",
+        label="static (influence surface, static wheel loads)",
+    )
     _mark_span_crossing(ax, result)
     if impact is not None:
         i = int(np.argmax(impact.dynamic_m))
-        ax.plot(t[i], 1e3 * impact.dynamic_m[i], "v", color="C3", ms=7,
-                label=f"max dynamic {1e3 * impact.dynamic_max_m:.3f} mm")
+        ax.plot(
+            t[i],
+            1e3 * impact.dynamic_m[i],
+            "v",
+            color="C3",
+            ms=7,
+            label=f"max dynamic {1e3 * impact.dynamic_max_m:.3f} mm",
+        )
         _note(ax, f"impact factor {_impact_text(impact)}")
     x, y = result.points_m[0]
     ax.set_xlabel("time (s)")
@@ -85,27 +100,39 @@ def plot_filter(impact, path) -> Path:
     mu = max |high-pass| / max static. Returns the path written.
     """
     if impact.highpass_m is None:
-        raise InputError(f"impact.method = {impact.method!r}: plot_filter needs a 'highpass' impact factor "
-                         "(the method that filters)")
+        raise InputError(
+            f"impact.method = {impact.method!r}: plot_filter needs a 'highpass' impact factor (the method that filters)"
+        )
     t = np.asarray(impact.t, dtype=float)
     fig, (top, bottom) = _figure(2, 1, 9.0, 3.4, sharex=True)
     top.plot(t, 1e3 * impact.dynamic_m, lw=1.0, color="C0", label="dynamic")
     top.plot(t, 1e3 * impact.static_m, lw=1.2, ls="--", color="C1", label="static (influence surface)")
     top.plot(t, 1e3 * impact.lowpass_m, lw=1.2, color="C2", label=f"low-pass (< {impact.cutoff_hz:.3g} Hz)")
     top.set_ylabel("deflection (mm, downward +)")
-    top.set_title(f"(a) Mid-span deflection and its low-pass part; max static {1e3 * impact.static_max_m:.3f} mm, "
-                  f"max low-pass {1e3 * float(np.max(impact.lowpass_m)):.3f} mm")
+    top.set_title(
+        f"(a) Mid-span deflection and its low-pass part; max static {1e3 * impact.static_max_m:.3f} mm, "
+        f"max low-pass {1e3 * float(np.max(impact.lowpass_m)):.3f} mm"
+    )
     bottom.plot(t, 1e3 * impact.highpass_m, lw=1.0, color="C3", label=f"high-pass (> {impact.cutoff_hz:.3g} Hz)")
     i = int(np.argmin(np.abs(t - impact.peak_time_s)))
-    bottom.plot(t[i], 1e3 * impact.highpass_m[i], "o", color="k", ms=5,
-                label=f"max |high-pass| {1e3 * impact.peak_m:.4f} mm")
+    bottom.plot(
+        t[i], 1e3 * impact.highpass_m[i], "o", color="k", ms=5, label=f"max |high-pass| {1e3 * impact.peak_m:.4f} mm"
+    )
     bottom.axhline(0.0, color="0.5", lw=0.6)
-    rule = {"fixed": "fixed", "auto": "auto: low-pass max = static max",
-            "auto-closest": "auto, closest to low-pass max = static max"}.get(impact.cutoff_rule, impact.cutoff_rule)
-    bottom.set_title(f"(b) High-passed deflection: zero-phase Butterworth order {impact.filter_order}, cut-off "
-                     f"{impact.cutoff_hz:.3g} Hz ({rule})")
-    _note(bottom, f"impact factor = max |high-pass| / max static\n= {1e3 * impact.peak_m:.4f} / "
-                  f"{1e3 * impact.static_max_m:.4f} = {impact.value:.4f}")
+    rule = {
+        "fixed": "fixed",
+        "auto": "auto: low-pass max = static max",
+        "auto-closest": "auto, closest to low-pass max = static max",
+    }.get(impact.cutoff_rule, impact.cutoff_rule)
+    bottom.set_title(
+        f"(b) High-passed deflection: zero-phase Butterworth order {impact.filter_order}, cut-off "
+        f"{impact.cutoff_hz:.3g} Hz ({rule})"
+    )
+    _note(
+        bottom,
+        f"impact factor = max |high-pass| / max static\n= {1e3 * impact.peak_m:.4f} / "
+        f"{1e3 * impact.static_max_m:.4f} = {impact.value:.4f}",
+    )
     bottom.set_xlabel("time (s)")
     bottom.set_ylabel("deflection (mm)")
     for ax in (top, bottom):
@@ -172,6 +199,7 @@ def _impact_text(impact) -> str:
 
 # ---- studies ---------------------------------------------------------------------------------------------
 
+
 def plot_speed_curves(rows, path) -> Path:
     """Impact factor vs vehicle speed (km/h), one curve per roughness grade, one panel per track
     model (2D / 3D), like the paper's Fig. 12. Returns the path written."""
@@ -210,11 +238,22 @@ def plot_girder_comparison(rows, path) -> Path:
         color = f"C{k % 10}"
         ax_if.plot(x, [table.number(r, "impact_factor_mean") for r in points], "o-", color=color, label=label)
         ax_if.plot(x, [table.number(r, "impact_factor_max") for r in points], "--", color=color)
-        ax_d.plot(x, [1e3 * table.number(r, "max_dynamic_deflection_m_mean") for r in points], "o-", color=color,
-                  label=f"{label}: dynamic")
+        ax_d.plot(
+            x,
+            [1e3 * table.number(r, "max_dynamic_deflection_m_mean") for r in points],
+            "o-",
+            color=color,
+            label=f"{label}: dynamic",
+        )
         ax_d.plot(x, [1e3 * table.number(r, "max_dynamic_deflection_m_max") for r in points], "--", color=color)
-        ax_d.plot(x, [1e3 * table.number(r, "max_static_deflection_m") for r in points], "s:", color=color, ms=4,
-                  label=f"{label}: static")
+        ax_d.plot(
+            x,
+            [1e3 * table.number(r, "max_static_deflection_m") for r in points],
+            "s:",
+            color=color,
+            ms=4,
+            label=f"{label}: static",
+        )
     ax_if.set_title("(a) Impact factor")
     ax_if.set_ylabel("impact factor (-)")
     ax_d.set_title("(b) Peak mid-span deflection")
@@ -248,8 +287,10 @@ def plot_codes(rows, code_rows, path) -> Path:
         means = np.array([table.number(r, "impact_factor_mean") for r in members])
         name = "this study" if grade is None else f"this study, grade {grade}"
         labels += [f"{name}: mean", f"{name}: max"]
-        values += [float(np.sum(weights * means) / np.sum(weights)),
-                   max(table.number(r, "impact_factor_max") for r in members)]
+        values += [
+            float(np.sum(weights * means) / np.sum(weights)),
+            max(table.number(r, "impact_factor_max") for r in members),
+        ]
         colors += [_lighter(f"C{k % 10}"), f"C{k % 10}"]
     for row in code_rows:
         labels.append(f"{row.code} [{row.clause}]")
@@ -373,8 +414,11 @@ def _curve_figure(table: _Table, x: str, line: str, panel: str, title: str):
     fig, axes = _figure(1, len(curves), 6.0 if len(curves) > 1 else 8.0, 4.6, sharey=True)
     for a, (ax, (pv, lines)) in enumerate(zip(axes, curves.items())):
         for k, (label, points) in enumerate(lines.items()):
-            xs = ([categories.index(str(r.get(x, ""))) for r in points] if categorical
-                  else [table.number(r, x) for r in points])
+            xs = (
+                [categories.index(str(r.get(x, ""))) for r in points]
+                if categorical
+                else [table.number(r, x) for r in points]
+            )
             color = f"C{k % 10}"
             ax.plot(xs, [table.number(r, "impact_factor_mean") for r in points], "o-", color=color, label=label)
             ax.plot(xs, [table.number(r, "impact_factor_max") for r in points], "--", color=color, lw=1.0)
@@ -383,8 +427,16 @@ def _curve_figure(table: _Table, x: str, line: str, panel: str, title: str):
         ax.set_xlabel(_axis_label(x))
         ax.grid(True, alpha=0.3)
         prefix = f"({_PANEL_LETTERS[a]}) " if len(curves) > 1 else ""
-        ax.set_title(prefix + (_value_text(panel, pv) + " roughness" if panel == TRACKS and pv is not None
-                               else _value_text(panel, pv) if pv is not None else "all conditions"))
+        ax.set_title(
+            prefix
+            + (
+                _value_text(panel, pv) + " roughness"
+                if panel == TRACKS and pv is not None
+                else _value_text(panel, pv)
+                if pv is not None
+                else "all conditions"
+            )
+        )
         _legend_with_styles(ax)
     axes[0].set_ylabel("impact factor (-)")
     fig.suptitle(f"{title}{table.samples_text()}")
@@ -420,8 +472,12 @@ def _value_text(column: str | None, value) -> str:
 
 
 def _axis_label(column: str) -> str:
-    return {SPEED: "vehicle speed (km/h)", GRADE: "road roughness grade (ISO 8608)",
-            TRACKS: "roughness track model", VARIANT: "girder variant"}.get(column, column)
+    return {
+        SPEED: "vehicle speed (km/h)",
+        GRADE: "road roughness grade (ISO 8608)",
+        TRACKS: "roughness track model",
+        VARIANT: "girder variant",
+    }.get(column, column)
 
 
 def _lighter(color: str):
@@ -432,6 +488,7 @@ def _lighter(color: str):
 
 # ---- figure plumbing ---------------------------------------------------------------------------------------
 
+
 def _figure(nrows: int, ncols: int, width_in: float, height_in: float, **kwargs):
     from matplotlib.figure import Figure
 
@@ -440,8 +497,16 @@ def _figure(nrows: int, ncols: int, width_in: float, height_in: float, **kwargs)
 
 
 def _note(ax, text: str) -> None:
-    ax.text(0.01, 0.97, text, transform=ax.transAxes, va="top", ha="left", fontsize="small",
-            bbox=dict(boxstyle="round", facecolor="white", alpha=0.85, edgecolor="0.7"))
+    ax.text(
+        0.01,
+        0.97,
+        text,
+        transform=ax.transAxes,
+        va="top",
+        ha="left",
+        fontsize="small",
+        bbox=dict(boxstyle="round", facecolor="white", alpha=0.85, edgecolor="0.7"),
+    )
 
 
 def _save(fig, path) -> Path:

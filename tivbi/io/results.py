@@ -1,6 +1,7 @@
 """Results files: HDF5 histories with inputs and versions, JSON summaries; every
 file is written to a temporary name in its folder and renamed into place, so an
 interrupted run never leaves a half-written file."""
+
 from __future__ import annotations
 
 import contextlib
@@ -37,8 +38,12 @@ def versions() -> dict:
     import scipy
     import taichi
 
-    return {"tivbi": __version__, "numpy": np.__version__, "scipy": scipy.__version__,
-            "taichi": ".".join(map(str, taichi.__version__))}
+    return {
+        "tivbi": __version__,
+        "numpy": np.__version__,
+        "scipy": scipy.__version__,
+        "taichi": ".".join(map(str, taichi.__version__)),
+    }
 
 
 def write_json(path, data: dict) -> Path:
@@ -92,9 +97,11 @@ def write_result(path, result, summary: dict) -> Path:
 
     with atomic_path(path) as tmp:
         with h5py.File(tmp, "w") as f:
-            write_histories(f.create_group("run"), result_arrays(result),
-                            {"case": result.case.to_dict(), "summary": summary, "info": result.info,
-                             "versions": versions()})
+            write_histories(
+                f.create_group("run"),
+                result_arrays(result),
+                {"case": result.case.to_dict(), "summary": summary, "info": result.info, "versions": versions()},
+            )
     return Path(path)
 
 

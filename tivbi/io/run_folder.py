@@ -14,6 +14,7 @@ writable (or creatable), and, where it exists and is not empty, a tivbi run
 folder (it holds ``summary.json``): tivbi will not replace a folder of other
 files (the user's home directory, say).
 """
+
 from __future__ import annotations
 
 import contextlib
@@ -40,20 +41,28 @@ def check_out_folder(out, field: str = "--out") -> Path:
     validate.writable_folder(field, given)
     path = Path(os.path.abspath(given))
     if path.parent == path:
-        raise InputError(f"{field} = {str(given)!r}: the root folder cannot be a run folder; give a new or "
-                         "empty folder, or an earlier tivbi run folder")
+        raise InputError(
+            f"{field} = {str(given)!r}: the root folder cannot be a run folder; give a new or "
+            "empty folder, or an earlier tivbi run folder"
+        )
     real, cwd = Path(os.path.realpath(given)), Path(os.path.realpath(os.getcwd()))
     if real == cwd or real in cwd.parents:
-        raise InputError(f"{field} = {str(given)!r} is the current folder (or holds it); tivbi replaces the "
-                         "run folder as a whole: give a new or empty folder, or an earlier tivbi run folder")
+        raise InputError(
+            f"{field} = {str(given)!r} is the current folder (or holds it); tivbi replaces the "
+            "run folder as a whole: give a new or empty folder, or an earlier tivbi run folder"
+        )
     if path.is_dir():
         if not os.access(path.parent, os.W_OK | os.X_OK):
-            raise InputError(f"{field} = {str(given)!r}: its parent folder {str(path.parent)!r} is not "
-                             "writable (the run folder is written beside it and moved into place)")
+            raise InputError(
+                f"{field} = {str(given)!r}: its parent folder {str(path.parent)!r} is not "
+                "writable (the run folder is written beside it and moved into place)"
+            )
         if any(path.iterdir()) and not (path / MARKER).is_file():
-            raise InputError(f"{field} = {str(given)!r} is a folder that is not empty and not a tivbi run "
-                             f"folder (it has no {MARKER}); tivbi replaces the run folder as a whole, so it "
-                             "will not write there: give a new or empty folder, or an earlier tivbi run folder")
+            raise InputError(
+                f"{field} = {str(given)!r} is a folder that is not empty and not a tivbi run "
+                f"folder (it has no {MARKER}); tivbi replaces the run folder as a whole, so it "
+                "will not write there: give a new or empty folder, or an earlier tivbi run folder"
+            )
     return given
 
 

@@ -6,6 +6,7 @@ pyvista (offscreen) the deformed bridge coloured by a cell or point field
 an animated GIF of the whole crossing (Pillow), with one colour scale for all
 frames.
 """
+
 from __future__ import annotations
 
 import json
@@ -22,8 +23,11 @@ SERIES = "bridge"
 
 def add_arguments(p) -> None:
     p.add_argument("folder", help="a run folder written by `tivbi run` (with vtk/bridge.pvd)")
-    p.add_argument("--field", default="von_mises_top_pa",
-                   help="cell or point field to colour by (default von_mises_top_pa; see vtk/bridge.pvd.json)")
+    p.add_argument(
+        "--field",
+        default="von_mises_top_pa",
+        help="cell or point field to colour by (default von_mises_top_pa; see vtk/bridge.pvd.json)",
+    )
     p.add_argument("--gif", action="store_true", help="also write an animated GIF of the crossing")
     p.add_argument("--fps", type=float, default=10.0, help="GIF frames per second (default 10)")
 
@@ -52,8 +56,9 @@ def _load(path: Path, field: str):
     return grid
 
 
-def render(folder, field: str = "von_mises_top_pa", gif: bool = False, fps: float = 10.0,
-           window_size=(1400, 700)) -> list[Path]:
+def render(
+    folder, field: str = "von_mises_top_pa", gif: bool = False, fps: float = 10.0, window_size=(1400, 700)
+) -> list[Path]:
     """PNG of the frame where ``field`` peaks (|value|) and, with ``gif``, an animated
     GIF of every frame; returns the files written (in the run folder)."""
     validate.number("--fps", fps, minimum=0.0, strict=True, maximum=100.0)
@@ -72,10 +77,14 @@ def render(folder, field: str = "von_mises_top_pa", gif: bool = False, fps: floa
 
     def picture(grid, t):
         plotter = pv.Plotter(off_screen=True, window_size=list(window_size))
-        plotter.add_mesh(grid, scalars=field, cmap="turbo", clim=clim, show_edges=False,
-                         scalar_bar_args={"title": field})
-        plotter.add_text(f"{legend.get('case', '')} {legend.get('method', '')}: t = {t:.3f} s, "
-                         f"max |{field}| = {float(np.abs(grid[field]).max()):.4g}", font_size=11)
+        plotter.add_mesh(
+            grid, scalars=field, cmap="turbo", clim=clim, show_edges=False, scalar_bar_args={"title": field}
+        )
+        plotter.add_text(
+            f"{legend.get('case', '')} {legend.get('method', '')}: t = {t:.3f} s, "
+            f"max |{field}| = {float(np.abs(grid[field]).max()):.4g}",
+            font_size=11,
+        )
         plotter.camera_position = "iso"
         plotter.camera.azimuth = 20.0
         plotter.camera.elevation = -30.0  # from below the deck edge: webs and bottom slab in view

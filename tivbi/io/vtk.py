@@ -36,9 +36,8 @@ deleted. (A kill midway can still leave the old ``.pvd`` beside some new frames;
 ``tivbi run`` writes its whole run folder aside and moves it into place, see
 :mod:`tivbi.io.run_folder`.)
 """
-from __future__ import annotations
 
-from tivbi.errors import InputError
+from __future__ import annotations
 
 import json
 import math
@@ -49,6 +48,7 @@ from pathlib import Path
 
 import numpy as np
 
+from tivbi.errors import InputError
 from tivbi.fem.stress import von_mises
 from tivbi.io.results import atomic_path
 from tivbi.mesh import PARTS
@@ -68,18 +68,18 @@ def write_series(result, model, folder, name: str = "bridge", scale: float | Non
     from tivbi.vbi import DeckSurface
 
     if not result.snapshots:
-        raise InputError("result.snapshots is empty: run the case with output.snapshot_every > 0 "
-                         "(the number of time steps between full-field snapshots) to write a VTK series")
+        raise InputError(
+            "result.snapshots is empty: run the case with output.snapshot_every > 0 "
+            "(the number of time steps between full-field snapshots) to write a VTK series"
+        )
     if not isinstance(name, str) or not name or Path(name).name != name or name in (".", ".."):
         raise InputError(f"name = {name!r}: must be a plain file-name stem (no folders)")
     times, fields = _snapshots(result, model)
     steps = _steps(result.t_s, times)
     if scale is None:
         scale = _auto_scale(model, fields)
-    elif (isinstance(scale, bool) or not isinstance(scale, numbers.Real) or not math.isfinite(scale)
-          or scale < 0.0):
-        raise InputError(f"scale = {scale!r}: must be a finite displacement magnification >= 0, or None "
-                         "(automatic)")
+    elif isinstance(scale, bool) or not isinstance(scale, numbers.Real) or not math.isfinite(scale) or scale < 0.0:
+        raise InputError(f"scale = {scale!r}: must be a finite displacement magnification >= 0, or None (automatic)")
     scale = float(scale)
     cells, codes, part_names = _cells(model)
     deck = DeckSurface(model)
@@ -87,26 +87,43 @@ def write_series(result, model, folder, name: str = "bridge", scale: float | Non
     folder.mkdir(parents=True, exist_ok=True)
     width = max(4, len(str(len(times) - 1)))
     files = []
-    for k, (t, u, j) in enumerate(zip(times, fields, steps)):
+    for k, (u, j) in enumerate(zip(fields, steps)):
         bridge_file = f"{name}_{k:0{width}d}.vtu"
         wheels_file = f"{name}_wheels_{k:0{width}d}.vtu"
         _write_bridge(folder / bridge_file, model, u, scale, cells, codes)
         _write_wheels(folder / wheels_file, result, deck, u, j, scale)
         files.append((bridge_file, wheels_file))
-    legend = {"part_codes": dict(enumerate(part_names)), "datasets": {"0": "bridge", "1": "wheels"},
-              "scale": scale}
-    side = {"format": "tivbi.vtk-series", "version": 1, "case": result.case.name, "method": result.method,
-            **legend, "times_s": times, "files": files,
-            "point_data": {"bridge": {"displacement_m": "ux, uy, uz (m)", "rotation_rad": "rx, ry, rz (rad)",
-                                      "uz_m": "vertical displacement, upward positive (m)"},
-                           "bridge_cells": {"von_mises_top_pa": "von Mises stress, shell top surface (Pa)",
-                                            "von_mises_bottom_pa": "von Mises stress, shell bottom surface (Pa)",
-                                            "sxx_top_pa": "global sxx, top (Pa)", "sxx_bottom_pa": "global sxx, "
-                                            "bottom (Pa)", "syy_top_pa": "global syy, top (Pa)",
-                                            "syy_bottom_pa": "global syy, bottom (Pa)",
-                                            "axial_force_n": "beam/truss axial force, tension positive (N)"},
-                           "wheels": {"contact_force_n": "tyre force on the road, compression positive (N)",
-                                      "wheel": "wheel index", "in_contact": "1 in contact, 0 lifted off"}}}
+    legend = {"part_codes": dict(enumerate(part_names)), "datasets": {"0": "bridge", "1": "wheels"}, "scale": scale}
+    side = {
+        "format": "tivbi.vtk-series",
+        "version": 1,
+        "case": result.case.name,
+        "method": result.method,
+        **legend,
+        "times_s": times,
+        "files": files,
+        "point_data": {
+            "bridge": {
+                "displacement_m": "ux, uy, uz (m)",
+                "rotation_rad": "rx, ry, rz (rad)",
+                "uz_m": "vertical displacement, upward positive (m)",
+            },
+            "bridge_cells": {
+                "von_mises_top_pa": "von Mises stress, shell top surface (Pa)",
+                "von_mises_bottom_pa": "von Mises stress, shell bottom surface (Pa)",
+                "sxx_top_pa": "global sxx, top (Pa)",
+                "sxx_bottom_pa": "global sxx, bottom (Pa)",
+                "syy_top_pa": "global syy, top (Pa)",
+                "syy_bottom_pa": "global syy, bottom (Pa)",
+                "axial_force_n": "beam/truss axial force, tension positive (N)",
+            },
+            "wheels": {
+                "contact_force_n": "tyre force on the road, compression positive (N)",
+                "wheel": "wheel index",
+                "in_contact": "1 in contact, 0 lifted off",
+            },
+        },
+    }
     pvd = folder / f"{name}.pvd"
     with atomic_path(pvd.with_name(pvd.name + ".json")) as tmp:
         tmp.write_text(json.dumps(side, indent=1) + "\n")
@@ -130,9 +147,11 @@ def _snapshots(result, model) -> tuple[list[float], list[np.ndarray]]:
     for k, (t, u) in enumerate(result.snapshots):
         u = np.asarray(u, dtype=float)
         if u.shape != (model.n_nodes, 6):
-            raise InputError(f"result.snapshots[{k}]: displacement shape {u.shape}; the model has "
-                             f"{model.n_nodes} nodes, so it must be ({model.n_nodes}, 6) — is this the "
-                             "model the result ran on?")
+            raise InputError(
+                f"result.snapshots[{k}]: displacement shape {u.shape}; the model has "
+                f"{model.n_nodes} nodes, so it must be ({model.n_nodes}, 6) — is this the "
+                "model the result ran on?"
+            )
         times.append(float(t))
         fields.append(u)
     if np.any(np.diff(times) <= 0.0):
@@ -150,8 +169,9 @@ def _steps(t_s, times) -> np.ndarray:
     bad = np.flatnonzero(np.abs(t_s[j] - times) > _TIME_RTOL * step)
     if len(bad):
         k = int(bad[0])
-        raise InputError(f"result.snapshots[{k}]: time {times[k]!r} s is not one of result.t_s "
-                         f"(nearest {t_s[j[k]]!r} s)")
+        raise InputError(
+            f"result.snapshots[{k}]: time {times[k]!r} s is not one of result.t_s (nearest {t_s[j[k]]!r} s)"
+        )
     return j
 
 
@@ -187,14 +207,20 @@ def cell_stresses(model, u) -> dict[str, np.ndarray]:
             shells[f"von_mises_{surface}_pa"] = von_mises(s)
             shells[f"sxx_{surface}_pa"] = s[:, 0, 0]
             shells[f"syy_{surface}_pa"] = s[:, 1, 1]
-    for name in ("von_mises_top_pa", "von_mises_bottom_pa", "sxx_top_pa", "sxx_bottom_pa", "syy_top_pa",
-                 "syy_bottom_pa"):
+    for name in (
+        "von_mises_top_pa",
+        "von_mises_bottom_pa",
+        "sxx_top_pa",
+        "sxx_bottom_pa",
+        "syy_top_pa",
+        "syy_bottom_pa",
+    ):
         out[name] = np.concatenate([shells.get(name, np.zeros(0)), np.zeros(n_lines)])
     axial = np.zeros(n_lines)
     if len(model.beams):
         axial[: len(model.beams)] = model.beam_forces(u)[:, 1, 0]
     if len(model.trusses):
-        axial[len(model.beams):] = model.truss_forces(u)
+        axial[len(model.beams) :] = model.truss_forces(u)
     out["axial_force_n"] = np.concatenate([np.zeros(len(model.shells)), axial])
     return out
 
@@ -218,9 +244,11 @@ def _write_wheels(path: Path, result, deck, u, step, scale) -> None:
     uz = deck.points(x, y).deflection(u.ravel())
     points = np.c_[x, y, _deck_z(deck, x, y) + scale * uz]
     n = len(x)
-    point_data = {"contact_force_n": np.asarray(result.contact_forces_n[step], dtype=float),
-                  "wheel": np.arange(n, dtype=np.int32),
-                  "in_contact": np.asarray(result.in_contact[step]).astype(np.int8)}
+    point_data = {
+        "contact_force_n": np.asarray(result.contact_forces_n[step], dtype=float),
+        "wheel": np.arange(n, dtype=np.int32),
+        "in_contact": np.asarray(result.in_contact[step]).astype(np.int8),
+    }
     mesh = meshio.Mesh(points, [("vertex", np.arange(n).reshape(-1, 1))], point_data=point_data)
     with atomic_path(path) as tmp:
         mesh.write(tmp, file_format="vtu", binary=True, compression="zlib")
@@ -244,8 +272,10 @@ def _deck_z(deck, x, y) -> np.ndarray:
 def _write_pvd(path: Path, times, files, legend) -> None:
     root = ET.Element("VTKFile", type="Collection", version="0.1", byte_order="LittleEndian")
     codes = ", ".join(f"{c} = {n}" for c, n in legend["part_codes"].items())
-    note = (f" tivbi series: part=\"0\" bridge mesh, part=\"1\" wheels. Bridge cell data 'part' codes: {codes}. "
-            f"Geometry drawn with displacements x {legend['scale']:.6g} (data arrays unscaled). ")
+    note = (
+        f' tivbi series: part="0" bridge mesh, part="1" wheels. Bridge cell data \'part\' codes: {codes}. '
+        f"Geometry drawn with displacements x {legend['scale']:.6g} (data arrays unscaled). "
+    )
     root.append(ET.Comment(note.replace("--", "- -")))
     coll = ET.SubElement(root, "Collection")
     for t, (bridge_file, wheels_file) in zip(times, files):

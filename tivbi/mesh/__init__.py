@@ -5,6 +5,7 @@
 >>> quality = check_mesh(mesh)          # raises MeshError naming bad elements
 >>> write_mesh(mesh, "bridge.vtu")      # + bridge.vtu.json (tags, sections, supports)
 """
+
 from tivbi.mesh.box_girder import (
     CONCRETE_C50,
     JUNCTIONS,
@@ -29,10 +30,30 @@ from tivbi.mesh.section import (
 )
 
 __all__ = [
-    "PARTS", "Mesh", "ShellSpec", "TrussSpec", "BeamSpec",
-    "MeshError", "MeshQuality", "check_mesh",
-    "VARIANTS", "JUNCTIONS", "BoxGirder", "Corrugation", "Material", "Tendon",
-    "CONCRETE_C50", "STEEL_Q345", "PRESTRESSING_STEEL", "draped_tendons", "mesh_box_girder",
-    "read_mesh", "write_mesh", "sidecar_path",
-    "BeamProperties", "beam_properties", "timoshenko_frequencies_hz", "timoshenko_midspan_deflection",
+    "PARTS",
+    "Mesh",
+    "ShellSpec",
+    "TrussSpec",
+    "BeamSpec",
+    "MeshError",
+    "MeshQuality",
+    "check_mesh",
+    "VARIANTS",
+    "JUNCTIONS",
+    "BoxGirder",
+    "Corrugation",
+    "Material",
+    "Tendon",
+    "CONCRETE_C50",
+    "STEEL_Q345",
+    "PRESTRESSING_STEEL",
+    "draped_tendons",
+    "mesh_box_girder",
+    "read_mesh",
+    "write_mesh",
+    "sidecar_path",
+    "BeamProperties",
+    "beam_properties",
+    "timoshenko_frequencies_hz",
+    "timoshenko_midspan_deflection",
 ]

@@ -10,10 +10,8 @@ a starting point for calibration); :func:`mesh_box_girder` turns it into a
 conforming structured quad :class:`~tivbi.mesh.Mesh` for a target element size.
 See ``docs/box_girder.md`` for the geometry, the defaults and the mesh scheme.
 """
-from __future__ import annotations
 
-from tivbi import validate
-from tivbi.errors import InputError
+from __future__ import annotations
 
 import dataclasses
 import math
@@ -21,17 +19,25 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from tivbi import validate
+from tivbi.errors import InputError
 from tivbi.mesh.core import Mesh, ShellSpec, TrussSpec
 
 VARIANTS: tuple[str, ...] = ("corrugated", "flat-web", "steel-bottom")
 
 #: Edge signatures (sorted part names of the quads on an edge) a box girder has.
-JUNCTIONS = frozenset({
-    ("top", "top", "web"), ("bottom", "web"),
-    ("diaphragm", "top", "top"), ("diaphragm", "top"),
-    ("bottom", "bottom", "diaphragm"), ("bottom", "diaphragm"),
-    ("diaphragm", "web", "web"), ("diaphragm", "web"),
-})
+JUNCTIONS = frozenset(
+    {
+        ("top", "top", "web"),
+        ("bottom", "web"),
+        ("diaphragm", "top", "top"),
+        ("diaphragm", "top"),
+        ("bottom", "bottom", "diaphragm"),
+        ("bottom", "diaphragm"),
+        ("diaphragm", "web", "web"),
+        ("diaphragm", "web"),
+    }
+)
 
 #: A fold closer than this fraction of min(flat, inclined) to a support,
 #: diaphragm or mid-span is moved onto it (no sliver elements).
@@ -58,8 +64,13 @@ class Material:
     def __post_init__(self):
         _finite_positive("Material", "E", self.E)
         _finite_positive("Material", "rho", self.rho)
-        _require(isinstance(self.nu, (int, float)) and -1.0 < self.nu < 0.5, "Material", "nu", self.nu,
-                 "must lie in (-1, 0.5)")
+        _require(
+            isinstance(self.nu, (int, float)) and -1.0 < self.nu < 0.5,
+            "Material",
+            "nu",
+            self.nu,
+            "must lie in (-1, 0.5)",
+        )
 
     @property
     def G(self) -> float:
@@ -104,8 +115,13 @@ class Corrugation:
     def __post_init__(self):
         for name in ("flat", "inclined", "depth"):
             _finite_positive("Corrugation", name, getattr(self, name))
-        _require(self.phase is None or (isinstance(self.phase, (int, float)) and math.isfinite(self.phase)),
-                 "Corrugation", "phase", self.phase, "must be a finite x coordinate in m, or None")
+        _require(
+            self.phase is None or (isinstance(self.phase, (int, float)) and math.isfinite(self.phase)),
+            "Corrugation",
+            "phase",
+            self.phase,
+            "must be a finite x coordinate in m, or None",
+        )
 
     @property
     def inclined_length(self) -> float:
@@ -160,11 +176,21 @@ class Tendon:
     def __post_init__(self):
         pts = tuple(tuple(float(c) for c in p) for p in self.points)
         object.__setattr__(self, "points", pts)
-        _require(len(pts) >= 2 and all(len(p) == 3 for p in pts), "Tendon", "points", self.points,
-                 "must be two or more (x, y, z) points")
+        _require(
+            len(pts) >= 2 and all(len(p) == 3 for p in pts),
+            "Tendon",
+            "points",
+            self.points,
+            "must be two or more (x, y, z) points",
+        )
         xs = [p[0] for p in pts]
-        _require(all(b > a for a, b in zip(xs, xs[1:])), "Tendon", "points", self.points,
-                 "x must increase strictly from point to point")
+        _require(
+            all(b > a for a, b in zip(xs, xs[1:])),
+            "Tendon",
+            "points",
+            self.points,
+            "x must increase strictly from point to point",
+        )
         _finite_positive("Tendon", "area", self.area)
 
 
@@ -220,52 +246,109 @@ class BoxGirder:
             value = getattr(self, name)
             if value is not None:
                 _require(name == "tendons" or np.ndim(value) == 1, own, name, value, "must be a sequence")
-                object.__setattr__(self, name, tuple(value) if name == "tendons" else
-                                   tuple(float(v) for v in value))
+                object.__setattr__(self, name, tuple(value) if name == "tendons" else tuple(float(v) for v in value))
         _require(len(self.spans) >= 1, own, "spans", self.spans, "must hold at least one span length")
         for s in self.spans:
             _require(math.isfinite(s) and s > 0, own, "spans", self.spans, "span lengths must be positive")
-        _require(isinstance(self.overhang, (int, float)) and math.isfinite(self.overhang) and self.overhang >= 0,
-                 own, "overhang", self.overhang, "must be a length >= 0")
-        for name in ("height", "top_width", "top_thickness", "bottom_width", "bottom_thickness",
-                     "web_thickness", "diaphragm_thickness", "support_diaphragm_thickness"):
+        _require(
+            isinstance(self.overhang, (int, float)) and math.isfinite(self.overhang) and self.overhang >= 0,
+            own,
+            "overhang",
+            self.overhang,
+            "must be a length >= 0",
+        )
+        for name in (
+            "height",
+            "top_width",
+            "top_thickness",
+            "bottom_width",
+            "bottom_thickness",
+            "web_thickness",
+            "diaphragm_thickness",
+            "support_diaphragm_thickness",
+        ):
             _finite_positive(own, name, getattr(self, name))
-        _require(isinstance(self.web_slope, (int, float)) and abs(self.web_slope) <= 1.0, own, "web_slope",
-                 self.web_slope, "must lie in [-1, 1] (horizontal run per unit rise)")
-        _require(self.slab_spacing > 0, own, "height", self.height,
-                 f"must exceed top_thickness/2 + bottom_thickness/2 = "
-                 f"{0.5 * (self.top_thickness + self.bottom_thickness):g} m")
+        _require(
+            isinstance(self.web_slope, (int, float)) and abs(self.web_slope) <= 1.0,
+            own,
+            "web_slope",
+            self.web_slope,
+            "must lie in [-1, 1] (horizontal run per unit rise)",
+        )
+        _require(
+            self.slab_spacing > 0,
+            own,
+            "height",
+            self.height,
+            f"must exceed top_thickness/2 + bottom_thickness/2 = "
+            f"{0.5 * (self.top_thickness + self.bottom_thickness):g} m",
+        )
         for name in ("slab_material", "bottom_material", "web_material", "diaphragm_material"):
             _require(isinstance(getattr(self, name), Material), own, name, getattr(self, name), "must be a Material")
-        _require(self.corrugation is None or isinstance(self.corrugation, Corrugation), own, "corrugation",
-                 self.corrugation, "must be a Corrugation or None (flat web)")
+        _require(
+            self.corrugation is None or isinstance(self.corrugation, Corrugation),
+            own,
+            "corrugation",
+            self.corrugation,
+            "must be a Corrugation or None (flat web)",
+        )
         hd = self.half_depth
-        _require(min(self.web_bottom_y, self.web_top_y) - hd > 0, own, "bottom_width", self.bottom_width,
-                 f"the webs (corrugation half depth {hd:g} m, web_slope {self.web_slope:g}) would cross the centre line")
-        _require(self.top_width / 2 - self.web_top_y - hd > 0, own, "top_width", self.top_width,
-                 f"must exceed 2 * (web top y + corrugation depth/2) = {2 * (self.web_top_y + hd):g} m "
-                 f"(the top slab needs cantilevers outside the webs)")
+        _require(
+            min(self.web_bottom_y, self.web_top_y) - hd > 0,
+            own,
+            "bottom_width",
+            self.bottom_width,
+            f"the webs (corrugation half depth {hd:g} m, web_slope {self.web_slope:g}) would cross the centre line",
+        )
+        _require(
+            self.top_width / 2 - self.web_top_y - hd > 0,
+            own,
+            "top_width",
+            self.top_width,
+            f"must exceed 2 * (web top y + corrugation depth/2) = {2 * (self.web_top_y + hd):g} m "
+            f"(the top slab needs cantilevers outside the webs)",
+        )
         x0, x1 = self.x_start, self.x_end
         for x in self.diaphragm_x:
-            _require(x0 - 1e-9 <= x <= x1 + 1e-9, own, "diaphragms", self.diaphragms,
-                     f"positions must lie on the girder, in [{x0:g}, {x1:g}] m")
+            _require(
+                x0 - 1e-9 <= x <= x1 + 1e-9,
+                own,
+                "diaphragms",
+                self.diaphragms,
+                f"positions must lie on the girder, in [{x0:g}, {x1:g}] m",
+            )
         if self.bearings_y is not None:
             _require(len(self.bearings_y) >= 1, own, "bearings_y", self.bearings_y, "must hold at least one y")
             for y in self.bearings_y:
-                _require(abs(y) <= self.web_bottom_y - hd, own, "bearings_y", self.bearings_y,
-                         f"bearings must lie on the bottom slab, |y| <= {self.web_bottom_y - hd:g} m")
+                _require(
+                    abs(y) <= self.web_bottom_y - hd,
+                    own,
+                    "bearings_y",
+                    self.bearings_y,
+                    f"bearings must lie on the bottom slab, |y| <= {self.web_bottom_y - hd:g} m",
+                )
         for i, tendon in enumerate(self.tendons):
             _require(isinstance(tendon, Tendon), own, f"tendons[{i}]", tendon, "must be a Tendon")
             for x, y, z in tendon.points:
-                _require(np.min(np.abs(self.diaphragm_x - x)) <= 1e-6, own, f"tendons[{i}].points", (x, y, z),
-                         f"x must be a diaphragm position, one of {self.diaphragm_x.tolist()} m")
+                _require(
+                    np.min(np.abs(self.diaphragm_x - x)) <= 1e-6,
+                    own,
+                    f"tendons[{i}].points",
+                    (x, y, z),
+                    f"x must be a diaphragm position, one of {self.diaphragm_x.tolist()} m",
+                )
                 inside = -self.slab_spacing <= z <= 0 and abs(y) <= self.web_y(z) - hd
-                _require(inside, own, f"tendons[{i}].points", (x, y, z),
-                         "must lie inside the box cell (between the webs and the slab mid-planes)")
+                _require(
+                    inside,
+                    own,
+                    f"tendons[{i}].points",
+                    (x, y, z),
+                    "must lie inside the box cell (between the webs and the slab mid-planes)",
+                )
 
     # ---- variants ----------------------------------------------------------
     @classmethod
-    def variant(cls, name: str = "corrugated", **overrides) -> "BoxGirder":
+    def variant(cls, name: str = "corrugated", **overrides) -> BoxGirder:
         """The paper's girder variants (section 4.4), any field overridable.
 
         * ``corrugated``: corrugated steel webs, concrete slabs (the defaults).
@@ -363,8 +446,13 @@ class BoxGirder:
         return np.min(np.abs(x[:, None] - self.support_x[None, :]), axis=1) <= 1e-6
 
 
-def draped_tendons(girder: BoxGirder, area: float = 2.66e-3, y: float | None = None,
-                   z_support: float | None = None, z_deviator: float | None = None) -> tuple[Tendon, Tendon]:
+def draped_tendons(
+    girder: BoxGirder,
+    area: float = 2.66e-3,
+    y: float | None = None,
+    z_support: float | None = None,
+    z_deviator: float | None = None,
+) -> tuple[Tendon, Tendon]:
     """Two mirror-image external tendons through every diaphragm.
 
     Anchored at ``z_support`` at support diaphragms and deviated to
@@ -380,11 +468,13 @@ def draped_tendons(girder: BoxGirder, area: float = 2.66e-3, y: float | None = N
     z_support = -0.5 * d if z_support is None else float(z_support)
     z_deviator = -d + 0.25 if z_deviator is None else float(z_deviator)
     z = np.where(girder.is_support_x(xs), z_support, z_deviator)
-    return tuple(Tendon(points=tuple((float(x), s * y, float(zz)) for x, zz in zip(xs, z)), area=area)
-                 for s in (-1.0, 1.0))
+    return tuple(
+        Tendon(points=tuple((float(x), s * y, float(zz)) for x, zz in zip(xs, z)), area=area) for s in (-1.0, 1.0)
+    )
 
 
 # ---- meshing ---------------------------------------------------------------------
+
 
 def _grid_quads(g: np.ndarray) -> np.ndarray:
     """Quads of a structured (na, nb) node-id grid; normal = e_a x e_b."""
@@ -444,7 +534,7 @@ def mesh_box_girder(girder: BoxGirder, h: float, *, max_nodes: int = 5_000_000) 
     d, yb, yt, hd = g.slab_spacing, g.web_bottom_y, g.web_top_y, g.half_depth
     w2 = 0.5 * g.top_width
     n_c = max(1, math.ceil((w2 - yt + hd) / h - 1e-9))
-    n_in = 2 * max(1, math.ceil((max(yb, yt) + hd) / h - 1e-9))       # even: a node line on y = 0
+    n_in = 2 * max(1, math.ceil((max(yb, yt) + hd) / h - 1e-9))  # even: a node line on y = 0
     n_z = max(1, math.ceil(d * math.hypot(1.0, g.web_slope) / h - 1e-9))
     n_t, n_b, n_w = 2 * n_c + n_in + 1, n_in + 1, n_z - 1
     base = n_t + n_b + 2 * n_w
@@ -477,14 +567,18 @@ def mesh_box_girder(girder: BoxGirder, h: float, *, max_nodes: int = 5_000_000) 
     xyz[web_l, 1] = -xyz[web_r, 1]
     xyz[web_r, 2] = xyz[web_l, 2] = -d + lev * d
 
-    wl = np.concatenate([bot[:, :1], web_l, top[:, n_c:n_c + 1]], axis=1)
-    wr = np.concatenate([bot[:, -1:], web_r, top[:, n_c + n_in:n_c + n_in + 1]], axis=1)
-    blocks = [(_grid_quads(top), "top", "top_slab"), (_grid_quads(bot), "bottom", "bottom_slab"),
-              (_grid_quads(wl), "web", "web"), (_grid_quads(wr)[:, ::-1], "web", "web")]
+    wl = np.concatenate([bot[:, :1], web_l, top[:, n_c : n_c + 1]], axis=1)
+    wr = np.concatenate([bot[:, -1:], web_r, top[:, n_c + n_in : n_c + n_in + 1]], axis=1)
+    blocks = [
+        (_grid_quads(top), "top", "top_slab"),
+        (_grid_quads(bot), "bottom", "bottom_slab"),
+        (_grid_quads(wl), "web", "web"),
+        (_grid_quads(wr)[:, ::-1], "web", "web"),
+    ]
     dia_grids = []
     for i, xd in zip(dia_col, dia_x):
         grid = np.empty((n_in + 1, n_z + 1), np.int64)
-        grid[:, 0], grid[:, -1] = bot[i], top[i, n_c:n_c + n_in + 1]
+        grid[:, 0], grid[:, -1] = bot[i], top[i, n_c : n_c + n_in + 1]
         grid[0, :], grid[-1, :] = wl[i], wr[i]
         inner = off[i, 0] + base + np.arange((n_in - 1) * n_w).reshape(n_in - 1, n_w)
         grid[1:-1, 1:-1] = inner
@@ -516,13 +610,23 @@ def mesh_box_girder(girder: BoxGirder, h: float, *, max_nodes: int = 5_000_000) 
             continue
         pick = row[np.argmin(np.abs(xyz[row, 1][None, :] - np.asarray(g.bearings_y)[:, None]), axis=1)]
         if len(np.unique(pick)) < len(pick):
-            raise InputError(f"bearings_y = {g.bearings_y!r}: two bearings snap to the same node at h = {h!r} m; "
-                             f"use a smaller h or bearings further apart")
+            raise InputError(
+                f"bearings_y = {g.bearings_y!r}: two bearings snap to the same node at h = {h!r} m; "
+                f"use a smaller h or bearings further apart"
+            )
         node_sets[f"support_{k}"] = pick
     return Mesh.from_tags(
-        xyz, quads, quad_parts, quad_sections, sections=sections, lines=lines,
-        line_parts=["tendon"] * len(lines), line_sections=line_sections, node_sets=node_sets,
-        deck_grid=top, junctions=JUNCTIONS,
+        xyz,
+        quads,
+        quad_parts,
+        quad_sections,
+        sections=sections,
+        lines=lines,
+        line_parts=["tendon"] * len(lines),
+        line_sections=line_sections,
+        node_sets=node_sets,
+        deck_grid=top,
+        junctions=JUNCTIONS,
     )
 
 

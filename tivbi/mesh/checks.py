@@ -16,14 +16,15 @@ Edge rules (an edge is a pair of nodes that are consecutive corners of a quad):
   part appearing more than twice is accepted. Three or more quads of one part on
   an edge is always an error (non-manifold or duplicated elements).
 """
+
 from __future__ import annotations
 
-from tivbi.errors import InputError
-
+from collections.abc import Mapping
 from dataclasses import dataclass
-from typing import Mapping
 
 import numpy as np
+
+from tivbi.errors import InputError
 
 
 class MeshError(InputError):
@@ -75,19 +76,25 @@ def _check_index_range(mesh, problems: list[str]) -> None:
 
 def _check_sections(mesh, problems: list[str]) -> None:
     kinds = {"quad": ("shell",), "line": ("truss", "beam")}
-    for what, codes, parts in (("quad", mesh.quad_section, mesh.quad_part),
-                               ("line", mesh.line_section, mesh.line_part)):
+    for what, codes, parts in (
+        ("quad", mesh.quad_section, mesh.quad_part),
+        ("line", mesh.line_section, mesh.line_part),
+    ):
         for code in np.unique(codes):
             name = mesh.section_names[code]
             els = np.flatnonzero(codes == code)
             part = mesh.part_names[parts[els[0]]]
             spec = mesh.sections.get(name)
             if spec is None:
-                problems.append(f"{what} {els[0]} (part {part!r}; {len(els)} {what}s in all) has section "
-                                f"{name!r}, which has no definition; defined: {sorted(mesh.sections)}")
+                problems.append(
+                    f"{what} {els[0]} (part {part!r}; {len(els)} {what}s in all) has section "
+                    f"{name!r}, which has no definition; defined: {sorted(mesh.sections)}"
+                )
             elif spec.kind not in kinds[what]:
-                problems.append(f"{what} {els[0]} (part {part!r}) has section {name!r} of kind {spec.kind!r}; "
-                                f"{what}s accept {' or '.join(kinds[what])} sections")
+                problems.append(
+                    f"{what} {els[0]} (part {part!r}) has section {name!r} of kind {spec.kind!r}; "
+                    f"{what}s accept {' or '.join(kinds[what])} sections"
+                )
 
 
 def _check_nodes(mesh, tol: float, problems: list[str]) -> None:
@@ -107,8 +114,10 @@ def _check_nodes(mesh, tol: float, problems: list[str]) -> None:
         owner[mesh.quads[::-1].ravel()] = np.repeat(np.arange(mesh.n_quads)[::-1], 4)
         for a, b in pairs[:20]:
             dist = float(np.linalg.norm(mesh.nodes[a] - mesh.nodes[b]))
-            problems.append(f"nodes {a} and {b} coincide (distance {dist:.3g} m <= tol {tol:g} m; "
-                            f"used by quads {owner[a]} and {owner[b]}): duplicate nodes")
+            problems.append(
+                f"nodes {a} and {b} coincide (distance {dist:.3g} m <= tol {tol:g} m; "
+                f"used by quads {owner[a]} and {owner[b]}): duplicate nodes"
+            )
 
 
 def _check_degenerate(mesh, problems: list[str]) -> np.ndarray:
@@ -128,41 +137,56 @@ def _check_degenerate(mesh, problems: list[str]) -> np.ndarray:
 
 def _quad_geometry(mesh, ok: np.ndarray, tol: float, max_warp: float, problems: list[str]) -> dict:
     ids = np.flatnonzero(ok)
-    p = mesh.nodes[mesh.quads[ids]]                      # (m, 4, 3)
-    edges = np.roll(p, -1, axis=1) - p                   # edge k: corner k -> k+1
+    p = mesh.nodes[mesh.quads[ids]]  # (m, 4, 3)
+    edges = np.roll(p, -1, axis=1) - p  # edge k: corner k -> k+1
     length = np.linalg.norm(edges, axis=2)
     nvec = np.cross(p[:, 2] - p[:, 0], p[:, 3] - p[:, 1])
     area = 0.5 * np.linalg.norm(nvec, axis=1)
     lmax = length.max(axis=1)
     zero = area <= tol * lmax
     for el in ids[zero][:20]:
-        problems.append(f"quad {el} is degenerate: zero area, or its corners are out of order (a bow-tie); "
-                        f"corners {mesh.nodes[mesh.quads[el]].round(6).tolist()}")
+        problems.append(
+            f"quad {el} is degenerate: zero area, or its corners are out of order (a bow-tie); "
+            f"corners {mesh.nodes[mesh.quads[el]].round(6).tolist()}"
+        )
     n_hat = nvec / np.where(zero, 1.0, 2.0 * area)[:, None]
-    incoming = np.roll(edges, 1, axis=1)                 # edge into corner k
+    incoming = np.roll(edges, 1, axis=1)  # edge into corner k
     turn = np.einsum("mkj,mj->mk", np.cross(incoming, edges), n_hat)
     bad_corner = (turn <= 0) & ~zero[:, None]
     for row in np.flatnonzero(bad_corner.any(axis=1))[:20]:
         k = int(np.argmax(bad_corner[row]))
         el = ids[row]
-        problems.append(f"quad {el} is inverted or non-convex at its corner {k} (node {mesh.quads[el, k]}); "
-                        f"corners must go round the quad in order")
+        problems.append(
+            f"quad {el} is inverted or non-convex at its corner {k} (node {mesh.quads[el, k]}); "
+            f"corners must go round the quad in order"
+        )
     warp = np.abs(np.einsum("mj,mj->m", p[:, 0] - p[:, 1] + p[:, 2] - p[:, 3], n_hat)) / 4.0
     warp = np.where(zero, 0.0, warp / np.sqrt(np.where(zero, 1.0, area)))
     for row in np.flatnonzero(warp > max_warp)[:20]:
-        problems.append(f"quad {ids[row]} is warped: corner offset from its mean plane / sqrt(area) = "
-                        f"{warp[row]:.3g} > max_warp = {max_warp:g}")
+        problems.append(
+            f"quad {ids[row]} is warped: corner offset from its mean plane / sqrt(area) = "
+            f"{warp[row]:.3g} > max_warp = {max_warp:g}"
+        )
     cosang = -np.einsum("mkj,mkj->mk", incoming, edges) / np.maximum(
-        np.roll(length, 1, axis=1) * length, np.finfo(float).tiny)
+        np.roll(length, 1, axis=1) * length, np.finfo(float).tiny
+    )
     ang = np.degrees(np.arccos(np.clip(cosang, -1.0, 1.0)))
     good = ~zero
     if not good.any():
-        return dict(min_edge=0.0, max_edge=0.0, max_aspect_ratio=np.inf, min_corner_angle_deg=0.0,
-                    max_corner_angle_deg=0.0, max_warp=0.0)
+        return dict(
+            min_edge=0.0,
+            max_edge=0.0,
+            max_aspect_ratio=np.inf,
+            min_corner_angle_deg=0.0,
+            max_corner_angle_deg=0.0,
+            max_warp=0.0,
+        )
     return dict(
-        min_edge=float(length[good].min()), max_edge=float(length[good].max()),
+        min_edge=float(length[good].min()),
+        max_edge=float(length[good].max()),
         max_aspect_ratio=float((length[good].max(axis=1) / length[good].min(axis=1)).max()),
-        min_corner_angle_deg=float(ang[good].min()), max_corner_angle_deg=float(ang[good].max()),
+        min_corner_angle_deg=float(ang[good].min()),
+        max_corner_angle_deg=float(ang[good].max()),
         max_warp=float(warp.max()) if len(warp) else 0.0,
     )
 
@@ -216,18 +240,23 @@ def _check_edges(mesh, tol: float, problems: list[str]) -> dict:
             reason = "non-manifold edge" if len(set(names)) == 1 else "not a known junction"
             for r in np.flatnonzero(sig_inv == s_row)[:5]:
                 e = multi[r]
-                qids = quad_of[order[starts[e]:starts[e] + counts[e]]]
-                problems.append(f"edge {keys[e] // n}-{keys[e] % n} is shared by quads {_ids(qids)} of parts "
-                                f"{', '.join(names)}: {reason}")
+                qids = quad_of[order[starts[e] : starts[e] + counts[e]]]
+                problems.append(
+                    f"edge {keys[e] // n}-{keys[e] % n} is shared by quads {_ids(qids)} of parts "
+                    f"{', '.join(names)}: {reason}"
+                )
 
     free = np.flatnonzero(counts == 1)
     _check_hanging(mesh, keys[free] // n, keys[free] % n, quad_of[order[starts[free]]], tol, problems)
-    return dict(n_free_edges=len(free), n_interior_edges=n_interior,
-                n_junction_edges=int(sum(junction_counts.values())), junctions=junction_counts)
+    return dict(
+        n_free_edges=len(free),
+        n_interior_edges=n_interior,
+        n_junction_edges=int(sum(junction_counts.values())),
+        junctions=junction_counts,
+    )
 
 
-def _check_hanging(mesh, ea: np.ndarray, eb: np.ndarray, owner: np.ndarray, tol: float,
-                   problems: list[str]) -> None:
+def _check_hanging(mesh, ea: np.ndarray, eb: np.ndarray, owner: np.ndarray, tol: float, problems: list[str]) -> None:
     """Nodes lying inside a free edge: the mesh has a gap or a hanging node there."""
     from scipy.spatial import cKDTree
 
@@ -251,8 +280,10 @@ def _check_hanging(mesh, ea: np.ndarray, eb: np.ndarray, owner: np.ndarray, tol:
     bad = np.flatnonzero((off <= tol) & (t > 0) & (t < 1))
     for i in bad[:20]:
         r = rows[i]
-        problems.append(f"quad {owner[r]}: node {nodes[i]} lies on its free edge {ea[r]}-{eb[r]} without "
-                        f"being connected to it (a gap or hanging node: non-conforming mesh)")
+        problems.append(
+            f"quad {owner[r]}: node {nodes[i]} lies on its free edge {ea[r]}-{eb[r]} without "
+            f"being connected to it (a gap or hanging node: non-conforming mesh)"
+        )
 
 
 def check_mesh(mesh, *, tol: float = 1e-6, max_warp: float = 0.05) -> MeshQuality:

@@ -1,22 +1,32 @@
 """``tivbi mesh``: generate a box-girder mesh, check it and write it to a file."""
-from __future__ import annotations
 
-from tivbi.errors import InputError
+from __future__ import annotations
 
 import argparse
 import dataclasses
 
+from tivbi.errors import InputError
+
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     """Arguments of ``tivbi mesh``."""
-    parser.add_argument("-o", "--output", required=True,
-                        help="mesh file to write, .vtu or .msh (a NAME.json sidecar is written next to it)")
+    parser.add_argument(
+        "-o",
+        "--output",
+        required=True,
+        help="mesh file to write, .vtu or .msh (a NAME.json sidecar is written next to it)",
+    )
     parser.add_argument("--h", type=float, default=0.5, help="target element size, m (default 0.5)")
-    parser.add_argument("--variant", default="corrugated",
-                        help="corrugated (default), flat-web or steel-bottom")
+    parser.add_argument("--variant", default="corrugated", help="corrugated (default), flat-web or steel-bottom")
     parser.add_argument("--spans", default=None, help="comma-separated span lengths, m (default 30)")
-    parser.add_argument("--set", dest="overrides", action="append", default=[], metavar="FIELD=VALUE",
-                        help="override a numeric BoxGirder field (m), e.g. --set top_width=11.5; repeatable")
+    parser.add_argument(
+        "--set",
+        dest="overrides",
+        action="append",
+        default=[],
+        metavar="FIELD=VALUE",
+        help="override a numeric BoxGirder field (m), e.g. --set top_width=11.5; repeatable",
+    )
     parser.add_argument("--tendons", action="store_true", help="add two draped external tendons")
 
 
@@ -31,6 +41,7 @@ def _float(text: str, what: str) -> float:
 def run(args: argparse.Namespace) -> int:
     """Build, check and write the mesh; print its size."""
     from pathlib import Path
+
     from tivbi.mesh import VARIANTS, BoxGirder, check_mesh, draped_tendons, mesh_box_girder, write_mesh
     from tivbi.mesh.io import FORMATS
 
@@ -62,10 +73,14 @@ def run(args: argparse.Namespace) -> int:
         out.parent.mkdir(parents=True)
     path, side = write_mesh(mesh, out)
     s = mesh.summary()
-    print(f"{args.variant} box girder, h = {args.h:g} m: {s['nodes']} nodes, {s['quads']} quads, "
-          f"{s['lines']} lines, {s['dof']} DOF")
+    print(
+        f"{args.variant} box girder, h = {args.h:g} m: {s['nodes']} nodes, {s['quads']} quads, "
+        f"{s['lines']} lines, {s['dof']} DOF"
+    )
     print("  per part: " + ", ".join(f"{p} {s[p]}" for p in mesh.part_names if p in s))
-    print(f"  edges {quality.min_edge:.4g}..{quality.max_edge:.4g} m, "
-          f"corner angles {quality.min_corner_angle_deg:.1f}..{quality.max_corner_angle_deg:.1f} deg")
+    print(
+        f"  edges {quality.min_edge:.4g}..{quality.max_edge:.4g} m, "
+        f"corner angles {quality.min_corner_angle_deg:.1f}..{quality.max_corner_angle_deg:.1f} deg"
+    )
     print(f"  wrote {path} and {side}")
     return 0

@@ -8,17 +8,17 @@ Tags are stored as small integer codes per element, indexing
 :attr:`Mesh.part_names` and :attr:`Mesh.section_names`; :meth:`Mesh.from_tags`
 builds a mesh from per-element strings.
 """
-from __future__ import annotations
 
-from tivbi.errors import InputError
+from __future__ import annotations
 
 import dataclasses
 import types
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
-from typing import Mapping, Sequence, Union
 
 import numpy as np
 
+from tivbi.errors import InputError
 from tivbi.sections import BeamSection, ShellSection, TrussSection
 
 #: The standard parts of a box girder, in code order.
@@ -27,7 +27,7 @@ PARTS: tuple[str, ...] = ("top", "bottom", "web", "diaphragm", "tendon")
 
 # Section specs are the finite elements' section records (plain data, tivbi.sections).
 ShellSpec, TrussSpec, BeamSpec = ShellSection, TrussSection, BeamSection
-Spec = Union[ShellSpec, TrussSpec, BeamSpec]
+Spec = ShellSpec | TrussSpec | BeamSpec
 _SPEC_KINDS = {cls.kind: cls for cls in (ShellSpec, TrussSpec, BeamSpec)}
 
 
@@ -41,15 +41,11 @@ def spec_from_dict(data: Mapping) -> Spec:
     data = dict(data)
     kind = data.pop("kind", None)
     if kind not in _SPEC_KINDS:
-        raise InputError(
-            f"section kind = {kind!r} is not one of {', '.join(sorted(_SPEC_KINDS))}"
-        )
+        raise InputError(f"section kind = {kind!r} is not one of {', '.join(sorted(_SPEC_KINDS))}")
     cls = _SPEC_KINDS[kind]
     names = [f.name for f in dataclasses.fields(cls)]
     if sorted(data) != sorted(names):
-        raise InputError(
-            f"{kind} section fields {sorted(data)} must be exactly {sorted(names)}"
-        )
+        raise InputError(f"{kind} section fields {sorted(data)} must be exactly {sorted(names)}")
     return cls(**{k: float(v) for k, v in data.items()})
 
 
@@ -111,23 +107,34 @@ class Mesh:
         s(self, "nodes", _frozen(self.nodes, np.float64, (3,), "nodes"))
         s(self, "quads", _frozen(self.quads, np.int64, (4,), "quads"))
         s(self, "lines", _frozen(self.lines, np.int64, (2,), "lines"))
-        for name, n in (("quad_part", len(self.quads)), ("quad_section", len(self.quads)),
-                        ("line_part", len(self.lines)), ("line_section", len(self.lines))):
+        for name, n in (
+            ("quad_part", len(self.quads)),
+            ("quad_section", len(self.quads)),
+            ("line_part", len(self.lines)),
+            ("line_section", len(self.lines)),
+        ):
             a = _frozen(getattr(self, name), np.int16, (), name)
             if a.shape != (n,):
                 raise InputError(f"{name} has shape {a.shape}; expected ({n},), one code per element")
             s(self, name, a)
         s(self, "part_names", tuple(str(p) for p in self.part_names))
         s(self, "section_names", tuple(str(p) for p in self.section_names))
-        for codes, table, what in ((self.quad_part, self.part_names, "quad_part"),
-                                   (self.line_part, self.part_names, "line_part"),
-                                   (self.quad_section, self.section_names, "quad_section"),
-                                   (self.line_section, self.section_names, "line_section")):
+        for codes, table, what in (
+            (self.quad_part, self.part_names, "quad_part"),
+            (self.line_part, self.part_names, "line_part"),
+            (self.quad_section, self.section_names, "quad_section"),
+            (self.line_section, self.section_names, "line_section"),
+        ):
             if codes.size and (codes.min() < 0 or codes.max() >= len(table)):
                 raise InputError(f"{what} codes must lie in [0, {len(table)}); got {codes.min()}..{codes.max()}")
         s(self, "sections", types.MappingProxyType(dict(self.sections)))
-        s(self, "node_sets", types.MappingProxyType(
-            {str(k): _frozen(v, np.int64, (), f"node_sets[{k!r}]") for k, v in self.node_sets.items()}))
+        s(
+            self,
+            "node_sets",
+            types.MappingProxyType(
+                {str(k): _frozen(v, np.int64, (), f"node_sets[{k!r}]") for k, v in self.node_sets.items()}
+            ),
+        )
         if self.deck_grid is not None:
             g = _frozen(self.deck_grid, np.int64, None, "deck_grid")
             if g.ndim != 2:
@@ -137,10 +144,20 @@ class Mesh:
             s(self, "junctions", frozenset(tuple(sorted(j)) for j in self.junctions))
 
     @classmethod
-    def from_tags(cls, nodes, quads, quad_parts: Sequence[str], quad_sections: Sequence[str] | None = None,
-                  sections: Mapping[str, Spec] | None = None, lines=None, line_parts: Sequence[str] = (),
-                  line_sections: Sequence[str] | None = None, node_sets: Mapping[str, np.ndarray] | None = None,
-                  deck_grid=None, junctions=None) -> "Mesh":
+    def from_tags(
+        cls,
+        nodes,
+        quads,
+        quad_parts: Sequence[str],
+        quad_sections: Sequence[str] | None = None,
+        sections: Mapping[str, Spec] | None = None,
+        lines=None,
+        line_parts: Sequence[str] = (),
+        line_sections: Sequence[str] | None = None,
+        node_sets: Mapping[str, np.ndarray] | None = None,
+        deck_grid=None,
+        junctions=None,
+    ) -> Mesh:
         """Build a mesh from per-element part (and section) names.
 
         A missing section list means each element's section is named after its part.
@@ -152,8 +169,12 @@ class Mesh:
         line_sections = line_parts if line_sections is None else np.asarray(line_sections, dtype=str)
         lines = np.zeros((0, 2), np.int64) if lines is None else lines
         nq = len(quad_parts)
-        for what, a, n in (("quad_parts", quad_parts, len(quads)), ("quad_sections", quad_sections, nq),
-                           ("line_parts", line_parts, len(lines)), ("line_sections", line_sections, len(line_parts))):
+        for what, a, n in (
+            ("quad_parts", quad_parts, len(quads)),
+            ("quad_sections", quad_sections, nq),
+            ("line_parts", line_parts, len(lines)),
+            ("line_sections", line_sections, len(line_parts)),
+        ):
             if len(a) != n:
                 raise InputError(f"{what} has {len(a)} names; expected {n}, one per element")
         used, part_codes = _codes(np.concatenate([quad_parts, line_parts]), "parts")
@@ -161,11 +182,19 @@ class Mesh:
         part_codes = np.array([part_names.index(p) for p in used], np.int16)[part_codes]
         sec_names, sec_codes = _codes(np.concatenate([quad_sections, line_sections]), "sections")
         return cls(
-            nodes=nodes, quads=quads, quad_part=part_codes[:nq], quad_section=sec_codes[:nq],
-            part_names=part_names, section_names=sec_names,
-            sections=dict(sections or {}), lines=lines,
-            line_part=part_codes[nq:], line_section=sec_codes[nq:], node_sets=dict(node_sets or {}),
-            deck_grid=deck_grid, junctions=junctions,
+            nodes=nodes,
+            quads=quads,
+            quad_part=part_codes[:nq],
+            quad_section=sec_codes[:nq],
+            part_names=part_names,
+            section_names=sec_names,
+            sections=dict(sections or {}),
+            lines=lines,
+            line_part=part_codes[nq:],
+            line_section=sec_codes[nq:],
+            node_sets=dict(node_sets or {}),
+            deck_grid=deck_grid,
+            junctions=junctions,
         )
 
     # ---- sizes -------------------------------------------------------------
@@ -203,8 +232,9 @@ class Mesh:
     def nodes_of(self, part: str) -> np.ndarray:
         """Sorted node ids used by the elements tagged ``part``."""
         code = self._part_code(part)
-        return np.unique(np.concatenate([self.quads[self.quad_part == code].ravel(),
-                                         self.lines[self.line_part == code].ravel()]))
+        return np.unique(
+            np.concatenate([self.quads[self.quad_part == code].ravel(), self.lines[self.line_part == code].ravel()])
+        )
 
     @property
     def quad_part_names(self) -> np.ndarray:

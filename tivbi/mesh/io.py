@@ -17,17 +17,17 @@ an integer cell-data array ``part`` indexing :data:`tivbi.mesh.PARTS` (plus an
 optional integer ``section`` array, with names from the sidecar). Section
 properties then come from the ``sections`` argument.
 """
+
 from __future__ import annotations
 
-from tivbi import validate
-from tivbi.errors import CorruptFileError, InputError
-
 import json
+from collections.abc import Mapping
 from pathlib import Path
-from typing import Mapping
 
 import numpy as np
 
+from tivbi import validate
+from tivbi.errors import CorruptFileError, InputError
 from tivbi.mesh.checks import MeshError, check_mesh
 from tivbi.mesh.core import PARTS, Mesh, Spec, spec_from_dict, spec_to_dict
 
@@ -57,9 +57,14 @@ def write_mesh(mesh: Mesh, path) -> tuple[Path, Path]:
 
     path = Path(path)
     fmt = _format_of(path)
-    blocks = [(kind, conn, part, sec) for kind, conn, part, sec in
-              (("quad", mesh.quads, mesh.quad_part, mesh.quad_section),
-               ("line", mesh.lines, mesh.line_part, mesh.line_section)) if len(conn)]
+    blocks = [
+        (kind, conn, part, sec)
+        for kind, conn, part, sec in (
+            ("quad", mesh.quads, mesh.quad_part, mesh.quad_section),
+            ("line", mesh.lines, mesh.line_part, mesh.line_section),
+        )
+        if len(conn)
+    ]
     point_data = {}
     if mesh.deck_grid is not None:
         nx, ny = mesh.deck_grid.shape
@@ -69,8 +74,10 @@ def write_mesh(mesh: Mesh, path) -> tuple[Path, Path]:
             point_data[name] = arr
     field_data = {}
     if fmt == "vtu":
-        cell_data = {"part": [b[2].astype(np.int32) for b in blocks],
-                     "section": [b[3].astype(np.int32) for b in blocks]}
+        cell_data = {
+            "part": [b[2].astype(np.int32) for b in blocks],
+            "section": [b[3].astype(np.int32) for b in blocks],
+        }
     else:
         dims = {"quad": 2, "line": 1}
         nsec = len(mesh.section_names)
@@ -83,11 +90,14 @@ def write_mesh(mesh: Mesh, path) -> tuple[Path, Path]:
                 field_data[name] = np.array([tag, dims[kind]])
             next_tag += len(groups)
         cell_data = {"gmsh:physical": tags, "gmsh:geometrical": tags}
-    meshio.Mesh(mesh.nodes, [(b[0], b[1]) for b in blocks], point_data=point_data,
-                cell_data=cell_data, field_data=field_data).write(path, file_format=fmt, binary=True)
+    meshio.Mesh(
+        mesh.nodes, [(b[0], b[1]) for b in blocks], point_data=point_data, cell_data=cell_data, field_data=field_data
+    ).write(path, file_format=fmt, binary=True)
     meta = {
-        "format": _FORMAT_TAG, "version": 1,
-        "part_names": list(mesh.part_names), "section_names": list(mesh.section_names),
+        "format": _FORMAT_TAG,
+        "version": 1,
+        "part_names": list(mesh.part_names),
+        "section_names": list(mesh.section_names),
         "sections": {k: spec_to_dict(v) for k, v in mesh.sections.items()},
         "node_sets": {k: v.tolist() for k, v in mesh.node_sets.items()},
         "junctions": None if mesh.junctions is None else sorted(list(j) for j in mesh.junctions),
@@ -104,8 +114,9 @@ def _read_sidecar(path: Path) -> dict:
     try:
         meta = json.loads(side.read_text())
     except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
-        raise CorruptFileError(f"mesh sidecar {str(side)!r} (beside mesh file {str(path)!r}) cannot be read as "
-                               f"JSON: {exc}") from None
+        raise CorruptFileError(
+            f"mesh sidecar {str(side)!r} (beside mesh file {str(path)!r}) cannot be read as JSON: {exc}"
+        ) from None
     if not isinstance(meta, dict) or meta.get("format") != _FORMAT_TAG:
         meta = meta if isinstance(meta, dict) else {}
         raise MeshError([f"{side}: not a tivbi mesh sidecar (format = {meta.get('format')!r})"])
@@ -115,8 +126,12 @@ def _read_sidecar(path: Path) -> dict:
 def _names(codes: np.ndarray, table, what: str, kind: str, key: str) -> np.ndarray:
     bad = np.flatnonzero((codes < 0) | (codes >= len(table)))
     if len(bad):
-        raise MeshError([f"{kind} {bad[0]} has {key} code {codes[bad[0]]}, but the codes index {what} "
-                         f"{list(table)} ({len(bad)} bad {kind}s)"])
+        raise MeshError(
+            [
+                f"{kind} {bad[0]} has {key} code {codes[bad[0]]}, but the codes index {what} "
+                f"{list(table)} ({len(bad)} bad {kind}s)"
+            ]
+        )
     return np.asarray(table, dtype=object)[codes].astype(str)
 
 
@@ -139,12 +154,20 @@ def _read_raw(path: Path, field: str):
         reason = str(exc)
     except Exception as exc:  # noqa: BLE001 - meshio's readers fail on a broken file in many ways
         reason = f"{type(exc).__name__}: {exc}" if str(exc) else type(exc).__name__
-    raise CorruptFileError(f"{field} = {str(path)!r}: the file cannot be read as a mesh ({reason}); "
-                           "accepted: a mesh file meshio reads (.vtu, .msh, ...), whole") from None
+    raise CorruptFileError(
+        f"{field} = {str(path)!r}: the file cannot be read as a mesh ({reason}); "
+        "accepted: a mesh file meshio reads (.vtu, .msh, ...), whole"
+    ) from None
 
 
-def read_mesh(path, sections: Mapping[str, Spec] | None = None, *, check: bool = True,
-              tol: float = 1e-6, field: str = "bridge.mesh_path") -> Mesh:
+def read_mesh(
+    path,
+    sections: Mapping[str, Spec] | None = None,
+    *,
+    check: bool = True,
+    tol: float = 1e-6,
+    field: str = "bridge.mesh_path",
+) -> Mesh:
     """Read a mesh written by :func:`write_mesh`, or a user's tagged quad mesh.
 
     Args:
@@ -163,8 +186,12 @@ def read_mesh(path, sections: Mapping[str, Spec] | None = None, *, check: bool =
     other = sorted({k for k in kinds if k not in ("quad", "line")})
     if other:
         counts = {k: sum(len(c.data) for c in raw.cells if c.type == k) for k in other}
-        raise MeshError([f"{path}: cells of type {', '.join(f'{k} ({n})' for k, n in counts.items())} are not "
-                         f"supported; a mesh holds quad (shell) and line (truss/beam) cells only"])
+        raise MeshError(
+            [
+                f"{path}: cells of type {', '.join(f'{k} ({n})' for k, n in counts.items())} are not "
+                f"supported; a mesh holds quad (shell) and line (truss/beam) cells only"
+            ]
+        )
     part_names = meta.get("part_names", list(PARTS))
     section_names = meta.get("section_names")
     tags = {"quad": ([], []), "line": ([], [])}
@@ -179,8 +206,9 @@ def read_mesh(path, sections: Mapping[str, Spec] | None = None, *, check: bool =
         if "part" in raw.cell_data:
             parts = _names(np.asarray(raw.cell_data["part"][b]).astype(np.int64), part_names, "parts", kind, "part")
             if "section" in raw.cell_data and section_names is not None:
-                secs = _names(np.asarray(raw.cell_data["section"][b]).astype(np.int64), section_names,
-                              "sections", kind, "section")
+                secs = _names(
+                    np.asarray(raw.cell_data["section"][b]).astype(np.int64), section_names, "sections", kind, "section"
+                )
             else:
                 secs = parts
         elif "gmsh:physical" in raw.cell_data:
@@ -190,15 +218,23 @@ def read_mesh(path, sections: Mapping[str, Spec] | None = None, *, check: bool =
             missing = [t for t in utags if (dim, int(t)) not in physical]
             if missing:
                 el = first + int(np.flatnonzero(phys == missing[0])[0])
-                raise MeshError([f"{kind} {el} has physical tag {missing[0]} with no name; name the physical "
-                                 f"groups 'part' or 'part:section' (parts: {', '.join(PARTS)}, ...)"])
+                raise MeshError(
+                    [
+                        f"{kind} {el} has physical tag {missing[0]} with no name; name the physical "
+                        f"groups 'part' or 'part:section' (parts: {', '.join(PARTS)}, ...)"
+                    ]
+                )
             full = np.array([physical[(dim, int(t))] for t in utags], dtype=object)[inv.ravel()]
             split = np.char.partition(full.astype(str), ":")
             parts = split[:, 0]
             secs = np.where(split[:, 2] == "", split[:, 0], split[:, 2])
         else:
-            raise MeshError([f"{path}: no part tags; give the cells an integer cell-data array 'part' "
-                             f"(codes into {list(PARTS)}) or Gmsh physical names 'part' / 'part:section'"])
+            raise MeshError(
+                [
+                    f"{path}: no part tags; give the cells an integer cell-data array 'part' "
+                    f"(codes into {list(PARTS)}) or Gmsh physical names 'part' / 'part:section'"
+                ]
+            )
         tags[kind][0].append(parts)
         tags[kind][1].append(secs)
 
@@ -222,10 +258,16 @@ def read_mesh(path, sections: Mapping[str, Spec] | None = None, *, check: bool =
     junctions = meta.get("junctions")
     mesh = Mesh.from_tags(
         raw.points[:, :3] if raw.points.shape[1] >= 3 else np.pad(raw.points, ((0, 0), (0, 3 - raw.points.shape[1]))),
-        cat(conn["quad"], 4), cat(tags["quad"][0]), cat(tags["quad"][1]), sections=specs,
-        lines=cat(conn["line"], 2), line_parts=cat(tags["line"][0]), line_sections=cat(tags["line"][1]),
+        cat(conn["quad"], 4),
+        cat(tags["quad"][0]),
+        cat(tags["quad"][1]),
+        sections=specs,
+        lines=cat(conn["line"], 2),
+        line_parts=cat(tags["line"][0]),
+        line_sections=cat(tags["line"][1]),
         node_sets={k: np.asarray(v, np.int64) for k, v in meta.get("node_sets", {}).items()},
-        deck_grid=deck_grid, junctions=None if junctions is None else frozenset(tuple(j) for j in junctions),
+        deck_grid=deck_grid,
+        junctions=None if junctions is None else frozenset(tuple(j) for j in junctions),
     )
     if check:
         check_mesh(mesh, tol=tol)

@@ -15,15 +15,15 @@ The girder is idealised as a Timoshenko beam bending about the horizontal axis:
 
 Units: m, Pa, N, kg; frequencies in Hz.
 """
-from __future__ import annotations
 
-from tivbi.errors import InputError
+from __future__ import annotations
 
 import math
 from dataclasses import dataclass
 
 import numpy as np
 
+from tivbi.errors import InputError
 from tivbi.mesh.box_girder import BoxGirder
 
 
@@ -77,14 +77,24 @@ def beam_properties(girder: BoxGirder) -> BeamProperties:
     e_ref = g.slab_material.E
     # (E, area, z, own second moment, rho) of each axially effective part
     parts = [
-        (g.slab_material.E, g.top_width * g.top_thickness, 0.0, g.top_width * g.top_thickness ** 3 / 12,
-         g.slab_material.rho),
-        (g.bottom_material.E, g.bottom_width * g.bottom_thickness, -d, g.bottom_width * g.bottom_thickness ** 3 / 12,
-         g.bottom_material.rho),
+        (
+            g.slab_material.E,
+            g.top_width * g.top_thickness,
+            0.0,
+            g.top_width * g.top_thickness**3 / 12,
+            g.slab_material.rho,
+        ),
+        (
+            g.bottom_material.E,
+            g.bottom_width * g.bottom_thickness,
+            -d,
+            g.bottom_width * g.bottom_thickness**3 / 12,
+            g.bottom_material.rho,
+        ),
     ]
-    web_area = 2.0 * g.web_thickness * slant                    # both webs, per unit length of x
+    web_area = 2.0 * g.web_thickness * slant  # both webs, per unit length of x
     if g.corrugation is None:
-        parts.append((g.web_material.E, web_area, -0.5 * d, web_area * d ** 2 / 12, g.web_material.rho))
+        parts.append((g.web_material.E, web_area, -0.5 * d, web_area * d**2 / 12, g.web_material.rho))
         shear_factor, length_factor = 1.0, 1.0
     else:
         shear_factor, length_factor = g.corrugation.shear_factor, g.corrugation.length_factor
@@ -102,9 +112,18 @@ def beam_properties(girder: BoxGirder) -> BeamProperties:
     cell_area = d * (g.web_bottom_y + g.web_top_y)
     t = np.where(g.is_support_x(g.diaphragm_x), g.support_diaphragm_thickness, g.diaphragm_thickness)
     dia_mass = float(g.diaphragm_material.rho * cell_area * t.sum())
-    return BeamProperties(E_ref=e_ref, A=area, I=inertia, z_centroid=zc, G_eff=g_eff,
-                          web_shear_area=shear_area, shear_stiffness=g_eff * shear_area,
-                          mass_per_length=mass, rotary_inertia=rotary, diaphragm_mass=dia_mass)
+    return BeamProperties(
+        E_ref=e_ref,
+        A=area,
+        I=inertia,
+        z_centroid=zc,
+        G_eff=g_eff,
+        web_shear_area=shear_area,
+        shear_stiffness=g_eff * shear_area,
+        mass_per_length=mass,
+        rotary_inertia=rotary,
+        diaphragm_mass=dia_mass,
+    )
 
 
 def _check_span(span: float) -> None:
@@ -112,8 +131,9 @@ def _check_span(span: float) -> None:
         raise InputError(f"span = {span!r}: must be a positive length in m")
 
 
-def timoshenko_frequencies_hz(props: BeamProperties, span: float, n_modes: int = 2,
-                              rotary_inertia: bool = True) -> np.ndarray:
+def timoshenko_frequencies_hz(
+    props: BeamProperties, span: float, n_modes: int = 2, rotary_inertia: bool = True
+) -> np.ndarray:
     """Bending frequencies (Hz) of a simply supported Timoshenko beam.
 
     For mode n, k = n pi / L solves
@@ -129,9 +149,9 @@ def timoshenko_frequencies_hz(props: BeamProperties, span: float, n_modes: int =
     m, s, ei = props.mass_per_length, props.shear_stiffness, props.EI
     j = props.rotary_inertia if rotary_inertia else 0.0
     a = m * j
-    b = s * j * k ** 2 + m * ei * k ** 2 + m * s
-    c = s * ei * k ** 4
-    w2 = 2.0 * c / (b + np.sqrt(b * b - 4.0 * a * c))      # lower root, stable as a -> 0
+    b = s * j * k**2 + m * ei * k**2 + m * s
+    c = s * ei * k**4
+    w2 = 2.0 * c / (b + np.sqrt(b * b - 4.0 * a * c))  # lower root, stable as a -> 0
     return np.sqrt(w2) / (2.0 * math.pi)
 
 
@@ -141,4 +161,4 @@ def timoshenko_midspan_deflection(props: BeamProperties, span: float, load: floa
     _check_span(span)
     if not (isinstance(load, (int, float)) and math.isfinite(load)):
         raise InputError(f"load = {load!r}: must be a finite force in N")
-    return load * span ** 3 / (48.0 * props.EI) + load * span / (4.0 * props.shear_stiffness)
+    return load * span**3 / (48.0 * props.EI) + load * span / (4.0 * props.shear_stiffness)

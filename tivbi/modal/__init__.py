@@ -5,6 +5,7 @@
 >>> table = modal_table(bridge("paper"), k=10)
 >>> print(table.text())
 """
+
 from tivbi.modal.classify import KINDS, SHARES, ModeKind, SectionFit
 from tivbi.modal.convergence import Convergence, convergence_study, observed_order, plot_convergence
 from tivbi.modal.export import render_modes_png, write_modes_vtu
@@ -12,7 +13,22 @@ from tivbi.modal.static import WebLoad, midspan_deflection, web_load
 from tivbi.modal.table import DIRECTIONS, ModalTable, modal_table, rigid_fields, tabulate
 
 __all__ = [
-    "KINDS", "SHARES", "ModeKind", "SectionFit", "Convergence", "convergence_study", "observed_order",
-    "plot_convergence", "render_modes_png", "write_modes_vtu", "WebLoad",
-    "midspan_deflection", "web_load", "DIRECTIONS", "ModalTable", "modal_table", "rigid_fields", "tabulate",
+    "KINDS",
+    "SHARES",
+    "ModeKind",
+    "SectionFit",
+    "Convergence",
+    "convergence_study",
+    "observed_order",
+    "plot_convergence",
+    "render_modes_png",
+    "write_modes_vtu",
+    "WebLoad",
+    "midspan_deflection",
+    "web_load",
+    "DIRECTIONS",
+    "ModalTable",
+    "modal_table",
+    "rigid_fields",
+    "tabulate",
 ]

@@ -27,14 +27,14 @@ field f (w0, v0 or theta; interpolated at the mirrored x) is +1 for symmetric
 and -1 for antisymmetric shapes; |s| < 0.5 is ``none``. ``half_waves`` counts
 the sign changes of f (ignoring |f| < 10 % of its peak) plus one.
 """
-from __future__ import annotations
 
-from tivbi.errors import InputError
+from __future__ import annotations
 
 from dataclasses import dataclass
 
 import numpy as np
 
+from tivbi.errors import InputError
 from tivbi.fem import Model
 
 SHARES = ("vertical", "lateral", "torsion", "axial", "distortion")
@@ -96,7 +96,7 @@ class SectionFit:
         zc = np.bincount(self.column, mass * nodes[:, 2], nc) / self.column_mass
         self.dy = nodes[:, 1] - yc[self.column]
         self.dz = nodes[:, 2] - zc[self.column]
-        self.column_inertia = np.bincount(self.column, mass * (self.dy ** 2 + self.dz ** 2), nc)
+        self.column_inertia = np.bincount(self.column, mass * (self.dy**2 + self.dz**2), nc)
         self.x_mid = 0.5 * (nodes[:, 0].min() + nodes[:, 0].max())
         sets = [es for es in (model.shells, model.beams, model.trusses) if len(es)][:1]
         parts = sorted(set(sets[0].tags)) if sets else []
@@ -116,11 +116,11 @@ class SectionFit:
         theta = np.bincount(c, m * (-self.dz * u[:, 1] + self.dy * u[:, 2]), nc) / self.column_inertia
         ry = u[:, 1] - v0[c] + theta[c] * self.dz
         rz = u[:, 2] - w0[c] - theta[c] * self.dy
-        residual = m * (ry ** 2 + rz ** 2)
+        residual = m * (ry**2 + rz**2)
         energy = {
-            "vertical": float(np.sum(self.column_mass * w0 ** 2)),
-            "lateral": float(np.sum(self.column_mass * v0 ** 2)),
-            "torsion": float(np.sum(self.column_inertia * theta ** 2)),
+            "vertical": float(np.sum(self.column_mass * w0**2)),
+            "lateral": float(np.sum(self.column_mass * v0**2)),
+            "torsion": float(np.sum(self.column_inertia * theta**2)),
             "axial": float(np.sum(m * u[:, 0] ** 2)),
             "distortion": float(residual.sum()),
         }

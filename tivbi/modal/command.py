@@ -1,9 +1,10 @@
 """``tivbi modes`` and ``tivbi convergence``: modal table, mode files, mesh convergence."""
+
 from __future__ import annotations
 
-from tivbi.errors import InputError
-
 import argparse
+
+from tivbi.errors import InputError
 
 
 def add_modes_arguments(parser: argparse.ArgumentParser) -> None:
@@ -12,20 +13,31 @@ def add_modes_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--h", type=float, default=0.5, help="element size, m (default 0.5, the paper's mesh)")
     parser.add_argument("--variant", default="corrugated", help="corrugated (default), flat-web or steel-bottom")
     parser.add_argument("--k", type=int, default=10, help="number of modes (default 10)")
-    parser.add_argument("--out", default=None, metavar="DIR",
-                        help="write modes.vtu, modes.md, modes.json and mode_NN.png there")
+    parser.add_argument(
+        "--out", default=None, metavar="DIR", help="write modes.vtu, modes.md, modes.json and mode_NN.png there"
+    )
     parser.add_argument("--no-png", action="store_true", help="with --out: skip the PNG images")
 
 
 def add_convergence_arguments(parser: argparse.ArgumentParser) -> None:
     """Arguments of ``tivbi convergence``."""
     parser.add_argument("--bridge", default="paper", help="bridge preset (default paper)")
-    parser.add_argument("--sizes", type=float, nargs="+", default=[1.0, 0.5, 0.25, 0.125], metavar="H",
-                        help="element sizes, m (default 1 0.5 0.25 0.125; the three finest in a common ratio)")
+    parser.add_argument(
+        "--sizes",
+        type=float,
+        nargs="+",
+        default=[1.0, 0.5, 0.25, 0.125],
+        metavar="H",
+        help="element sizes, m (default 1 0.5 0.25 0.125; the three finest in a common ratio)",
+    )
     parser.add_argument("--variant", default="corrugated", help="corrugated (default), flat-web or steel-bottom")
     parser.add_argument("--k", type=int, default=3, help="modes to track (default 3)")
-    parser.add_argument("--out", default="convergence", metavar="DIR",
-                        help="folder for convergence.csv, .md and .png (default ./convergence)")
+    parser.add_argument(
+        "--out",
+        default="convergence",
+        metavar="DIR",
+        help="folder for convergence.csv, .md and .png (default ./convergence)",
+    )
 
 
 def _check(args) -> None:
@@ -63,9 +75,18 @@ def run_modes(args: argparse.Namespace) -> int:
         out.mkdir(parents=True, exist_ok=True)
         write_modes_vtu(b.model, table, out / "modes.vtu")
         (out / "modes.md").write_text(table.markdown())
-        (out / "modes.json").write_text(json.dumps(
-            {"bridge": args.bridge, "variant": args.variant, "h_m": args.h, "dof": b.mesh.n_dof,
-             "modes": table.rows()}, indent=1))
+        (out / "modes.json").write_text(
+            json.dumps(
+                {
+                    "bridge": args.bridge,
+                    "variant": args.variant,
+                    "h_m": args.h,
+                    "dof": b.mesh.n_dof,
+                    "modes": table.rows(),
+                },
+                indent=1,
+            )
+        )
         pngs = [] if args.no_png else render_modes_png(b.model, table, out)
         print(f"wrote {out / 'modes.vtu'}, modes.md, modes.json" + (f" and {len(pngs)} PNG images" if pngs else ""))
     return 0
@@ -85,7 +106,6 @@ def run_convergence(args: argparse.Namespace) -> int:
     try:
         conv = convergence_study(args.sizes, args.k, args.variant, args.bridge, progress=progress)
     except ValueError as exc:
-
         raise InputError(str(exc)) from None
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)

@@ -15,9 +15,8 @@ Note: along x the paper's girder is meshed at fold spacing (0.43 m panels, one
 element each) for every h >= 0.43 m, so h = 1.0 and 0.5 differ only across the
 section; sizes from 0.5 down halve the spacing in every direction.
 """
-from __future__ import annotations
 
-from tivbi.errors import InputError
+from __future__ import annotations
 
 import math
 import time
@@ -25,6 +24,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from tivbi.errors import InputError
 from tivbi.modal.table import modal_table
 
 DEFAULT_SIZES = (1.0, 0.5, 0.25, 0.125)
@@ -71,8 +71,12 @@ class Convergence:
     def markdown(self) -> str:
         head = "| h (m) | DOF | time (s) | " + " | ".join(f"{lab} (Hz)" for lab in self.labels) + " |\n"
         head += "|---" * (3 + len(self.labels)) + "|\n"
-        body = "".join(f"| {r['h_m']:g} | {r['dof']} | {r['seconds']:.1f} | "
-                       + " | ".join(f"{r[lab]:.4f}" for lab in self.labels) + " |\n" for r in self.rows())
+        body = "".join(
+            f"| {r['h_m']:g} | {r['dof']} | {r['seconds']:.1f} | "
+            + " | ".join(f"{r[lab]:.4f}" for lab in self.labels)
+            + " |\n"
+            for r in self.rows()
+        )
         body += "| observed order p | | | " + " | ".join(f"{p:.2f}" for p in self.order) + " |\n"
         body += "| Richardson f_inf | | | " + " | ".join(f"{f:.4f}" for f in self.richardson_hz) + " |\n"
         return head + body
@@ -87,11 +91,12 @@ def observed_order(f_coarse: float, f_mid: float, f_fine: float, ratio: float) -
     p = math.log(d1 / d2) / math.log(ratio)
     if p <= 0.0:
         return math.nan, math.nan
-    return p, f_fine + (f_fine - f_mid) / (ratio ** p - 1.0)
+    return p, f_fine + (f_fine - f_mid) / (ratio**p - 1.0)
 
 
-def convergence_study(sizes=DEFAULT_SIZES, k: int = 3, variant: str = "corrugated", name: str = "paper",
-                      progress=None) -> Convergence:
+def convergence_study(
+    sizes=DEFAULT_SIZES, k: int = 3, variant: str = "corrugated", name: str = "paper", progress=None
+) -> Convergence:
     """Solve the preset bridge at each size (m) and track its lowest ``k`` modes.
 
     ``progress(h, dof, seconds)`` is called after each mesh, if given.
@@ -103,8 +108,10 @@ def convergence_study(sizes=DEFAULT_SIZES, k: int = 3, variant: str = "corrugate
         raise InputError(f"sizes = {sizes.tolist()}: give three or more positive element sizes (m)")
     ratios = sizes[-3:-1] / sizes[-2:]
     if abs(ratios[0] - ratios[1]) > 1e-6 * ratios[0]:
-        raise InputError(f"sizes = {sizes.tolist()}: the three finest must have a common ratio "
-                         f"(got {ratios.tolist()}) for the observed order")
+        raise InputError(
+            f"sizes = {sizes.tolist()}: the three finest must have a common ratio "
+            f"(got {ratios.tolist()}) for the observed order"
+        )
     tables, dof, seconds = [], [], []
     for h in sizes:
         t0 = time.perf_counter()
@@ -123,9 +130,15 @@ def convergence_study(sizes=DEFAULT_SIZES, k: int = 3, variant: str = "corrugate
             if label in found:
                 freqs[i, j] = t.frequencies_hz[found.index(label)]
     orders = [observed_order(*freqs[-3:, j], ratios[0]) for j in range(k)]
-    return Convergence(sizes_m=sizes, dof=np.array(dof), labels=labels, frequencies_hz=freqs,
-                       seconds=np.array(seconds), order=np.array([o[0] for o in orders]),
-                       richardson_hz=np.array([o[1] for o in orders]))
+    return Convergence(
+        sizes_m=sizes,
+        dof=np.array(dof),
+        labels=labels,
+        frequencies_hz=freqs,
+        seconds=np.array(seconds),
+        order=np.array([o[0] for o in orders]),
+        richardson_hz=np.array([o[1] for o in orders]),
+    )
 
 
 def plot_convergence(conv: Convergence, path) -> None:
@@ -140,11 +153,16 @@ def plot_convergence(conv: Convergence, path) -> None:
     for j, label in enumerate(conv.labels):
         f = conv.frequencies_hz[:, j]
         ref = conv.richardson_hz[j] if np.isfinite(conv.richardson_hz[j]) else f[-1]
-        line, = a.semilogx(conv.sizes_m, f / ref, "o-", label=f"{label} (f_ref {ref:.3f} Hz)")
+        (line,) = a.semilogx(conv.sizes_m, f / ref, "o-", label=f"{label} (f_ref {ref:.3f} Hz)")
         if np.isfinite(conv.richardson_hz[j]):
             err = np.abs(f - ref) / ref
-            b.loglog(conv.sizes_m, np.maximum(err, 1e-8), "o-", color=line.get_color(),
-                     label=f"{label}: p = {conv.order[j]:.2f}")
+            b.loglog(
+                conv.sizes_m,
+                np.maximum(err, 1e-8),
+                "o-",
+                color=line.get_color(),
+                label=f"{label}: p = {conv.order[j]:.2f}",
+            )
     for ax in (a, b):
         ax.set_xticks(conv.sizes_m, [f"{h:g}" for h in conv.sizes_m])
         ax.minorticks_off()

@@ -8,15 +8,15 @@ point-data vector ``mode_01_4.851Hz`` (translations ux, uy, uz scaled to a
 largest value of 1; use ParaView's Warp By Vector with a scale of a few m).
 PNGs are rendered with pyvista off screen (EGL/OSMesa; no display needed).
 """
-from __future__ import annotations
 
-from tivbi.errors import InputError
+from __future__ import annotations
 
 import os
 from pathlib import Path
 
 import numpy as np
 
+from tivbi.errors import InputError
 from tivbi.fem import Model
 from tivbi.mesh import PARTS
 from tivbi.modal.table import ModalTable
@@ -60,18 +60,23 @@ def write_modes_vtu(model: Model, table: ModalTable, path) -> Path:
     blocks, _ = _cells(model)
     shapes = unit_shapes(table)
     point_data = {name: shapes[i] for i, name in enumerate(mode_names(table))}
-    meshio.Mesh(model.nodes, [(k, c) for k, c, _ in blocks], point_data=point_data,
-                cell_data={"part": [p for _, _, p in blocks]}).write(path, binary=True)
+    meshio.Mesh(
+        model.nodes,
+        [(k, c) for k, c, _ in blocks],
+        point_data=point_data,
+        cell_data={"part": [p for _, _, p in blocks]},
+    ).write(path, binary=True)
     return path
 
 
-def render_modes_png(model: Model, table: ModalTable, folder, amplitude_m: float | None = None,
-                     window_size=(1200, 700)) -> list[Path]:
+def render_modes_png(
+    model: Model, table: ModalTable, folder, amplitude_m: float | None = None, window_size=(1200, 700)
+) -> list[Path]:
     """One PNG per mode (``mode_01.png``, ...): the deformed girder coloured by
     |u| over the undeformed outline. ``amplitude_m``: largest displacement
     drawn, m (default 6 % of the model's length)."""
     if not os.environ.get("DISPLAY"):
-        os.environ.setdefault("VTK_DEFAULT_OPENGL_WINDOW", "vtkEGLRenderWindow")   # no X: skip VTK's X attempt
+        os.environ.setdefault("VTK_DEFAULT_OPENGL_WINDOW", "vtkEGLRenderWindow")  # no X: skip VTK's X attempt
     import pyvista as pv
 
     pv.OFF_SCREEN = True
@@ -94,8 +99,14 @@ def render_modes_png(model: Model, table: ModalTable, folder, amplitude_m: float
         deformed["|u|"] = np.linalg.norm(shapes[i], axis=1)
         plotter = pv.Plotter(off_screen=True, window_size=list(window_size))
         plotter.add_mesh(grid, style="wireframe", color="lightgray", opacity=0.25)
-        plotter.add_mesh(deformed, scalars="|u|", cmap="viridis", show_edges=False, clim=(0.0, 1.0),
-                         scalar_bar_args={"title": "|u| (scaled)"})
+        plotter.add_mesh(
+            deformed,
+            scalars="|u|",
+            cmap="viridis",
+            show_edges=False,
+            clim=(0.0, 1.0),
+            scalar_bar_args={"title": "|u| (scaled)"},
+        )
         plotter.add_text(f"mode {i + 1}: {f:.3f} Hz, {kind.label}", font_size=12)
         plotter.camera_position = "iso"
         plotter.camera.azimuth = 20.0

@@ -9,14 +9,14 @@ a point load on a shell, without a mesh-independent limit). The deflection
 reported is the load-weighted mean downward displacement of the loaded nodes
 (the work-conjugate of P): positive downward, m.
 """
-from __future__ import annotations
 
-from tivbi.errors import InputError
+from __future__ import annotations
 
 from dataclasses import dataclass
 
 import numpy as np
 
+from tivbi.errors import InputError
 from tivbi.fem import Model
 
 

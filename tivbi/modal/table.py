@@ -7,14 +7,14 @@ the x axis through the model's mass centre (rotations included). Supported
 DOFs are zero in phi, so the fractions of all modes add up to the share of the
 mass that is free to move (below 1 for the girders: the support lines' share).
 """
-from __future__ import annotations
 
-from tivbi.errors import InputError
+from __future__ import annotations
 
 from dataclasses import dataclass
 
 import numpy as np
 
+from tivbi.errors import InputError
 from tivbi.fem import Model
 from tivbi.modal.classify import SectionFit
 
@@ -62,8 +62,14 @@ class ModalTable:
         """One dict per mode: mode, f_hz, kind, label, symmetry, half_waves, m_x ... m_rx, shares."""
         out = []
         for i, (f, k) in enumerate(zip(self.frequencies_hz, self.kinds)):
-            row = {"mode": i + 1, "f_hz": float(f), "kind": k.kind, "label": k.label, "symmetry": k.symmetry,
-                   "half_waves": k.half_waves}
+            row = {
+                "mode": i + 1,
+                "f_hz": float(f),
+                "kind": k.kind,
+                "label": k.label,
+                "symmetry": k.symmetry,
+                "half_waves": k.half_waves,
+            }
             row.update({f"m_{d}": float(v) for d, v in zip(DIRECTIONS, self.effective_mass_fraction[i])})
             row.update({f"share_{s}": float(v) for s, v in k.shares.items()})
             out.append(row)
@@ -74,15 +80,19 @@ class ModalTable:
         head = "| mode | f (Hz) | kind | m_x % | m_y % | m_z % | m_rx % |\n|---|---|---|---|---|---|---|\n"
         body = "".join(
             f"| {r['mode']} | {r['f_hz']:.3f} | {r['label']} | {100 * r['m_x']:.1f} | {100 * r['m_y']:.1f} | "
-            f"{100 * r['m_z']:.1f} | {100 * r['m_rx']:.1f} |\n" for r in self.rows())
+            f"{100 * r['m_z']:.1f} | {100 * r['m_rx']:.1f} |\n"
+            for r in self.rows()
+        )
         return head + body
 
     def text(self) -> str:
         """The table as aligned plain text."""
         lines = [f"{'mode':>4} {'f (Hz)':>8}  {'kind':<38} {'m_x %':>6} {'m_y %':>6} {'m_z %':>6} {'m_rx %':>6}"]
         for r in self.rows():
-            lines.append(f"{r['mode']:>4} {r['f_hz']:>8.3f}  {r['label']:<38} {100 * r['m_x']:>6.1f} "
-                         f"{100 * r['m_y']:>6.1f} {100 * r['m_z']:>6.1f} {100 * r['m_rx']:>6.1f}")
+            lines.append(
+                f"{r['mode']:>4} {r['f_hz']:>8.3f}  {r['label']:<38} {100 * r['m_x']:>6.1f} "
+                f"{100 * r['m_y']:>6.1f} {100 * r['m_z']:>6.1f} {100 * r['m_rx']:>6.1f}"
+            )
         return "\n".join(lines)
 
 
@@ -98,10 +108,15 @@ def tabulate(model: Model, frequencies_hz: np.ndarray, shapes: np.ndarray) -> Mo
     """Effective masses and kinds of given modes (mass-normalised shapes (k, n_nodes, 6))."""
     mass = model.mass()
     r = rigid_fields(model).reshape(4, -1)
-    mr = (mass @ r.T).T                                     # (4, ndof)
+    mr = (mass @ r.T).T  # (4, ndof)
     ref = np.einsum("ij,ij->i", r, mr)
     gamma = shapes.reshape(len(frequencies_hz), -1) @ mr.T  # (k, 4)
     fit = SectionFit(model)
     kinds = tuple(fit.classify(s) for s in shapes)
-    return ModalTable(frequencies_hz=np.asarray(frequencies_hz), shapes=shapes, kinds=kinds,
-                      effective_mass_fraction=gamma ** 2 / ref[None, :], reference_mass=ref)
+    return ModalTable(
+        frequencies_hz=np.asarray(frequencies_hz),
+        shapes=shapes,
+        kinds=kinds,
+        effective_mass_fraction=gamma**2 / ref[None, :],
+        reference_mass=ref,
+    )

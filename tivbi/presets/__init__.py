@@ -4,6 +4,7 @@
 >>> model = bridge("paper", h=0.5, variant="corrugated")    # a supported tivbi.fem.Model
 >>> b = build_bridge("paper", h=0.25)                         # .girder, .mesh (part tags), .model
 """
+
 from tivbi.presets.bridges import (
     DEFAULT_H,
     PAPER_DIMENSIONS,
@@ -20,6 +21,19 @@ from tivbi.presets.from_mesh import model_from_mesh
 from tivbi.presets.stiffeners import Rib, Stiffeners
 
 __all__ = [
-    "case", "case_names", "case_bridge", "CaseBridge", "bridge", "build_bridge", "bridge_names", "paper_girder", "Bridge", "DEFAULT_H",
-    "PAPER_DIMENSIONS", "PAPER_STIFFENERS", "model_from_mesh", "Rib", "Stiffeners",
+    "case",
+    "case_names",
+    "case_bridge",
+    "CaseBridge",
+    "bridge",
+    "build_bridge",
+    "bridge_names",
+    "paper_girder",
+    "Bridge",
+    "DEFAULT_H",
+    "PAPER_DIMENSIONS",
+    "PAPER_STIFFENERS",
+    "model_from_mesh",
+    "Rib",
+    "Stiffeners",
 ]

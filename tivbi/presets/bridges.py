@@ -13,19 +13,19 @@ et al. (2025), with the dimensions calibrated against its Table 3 (see
 Any BoxGirder field is overridable by keyword; ``stiffeners=`` replaces the
 variant's stiffeners (``Stiffeners()`` for none).
 """
-from __future__ import annotations
 
-from tivbi.errors import InputError
+from __future__ import annotations
 
 import dataclasses
 from dataclasses import dataclass
 
+from tivbi import progress
+from tivbi.errors import InputError
 from tivbi.fem import Model
 from tivbi.mesh import VARIANTS, BoxGirder, Mesh, draped_tendons, mesh_box_girder
 from tivbi.presets.from_mesh import BYTES_PER_DOF, model_from_mesh
-from tivbi import progress
-from tivbi.resources import check_memory
 from tivbi.presets.stiffeners import Rib, Stiffeners, add_stiffeners
+from tivbi.resources import check_memory
 
 #: Calibrated departures from the BoxGirder defaults, m: inclined webs (1 : 5
 #: outward, web tops at y = +-3.375 as before, bottom slab 5.91 m between the
@@ -86,8 +86,13 @@ def _check_name(name: str) -> None:
         raise InputError(f"bridge name = {name!r} is not one of {', '.join(_BRIDGES)}")
 
 
-def build_bridge(name: str = "paper", h: float = DEFAULT_H, variant: str = "corrugated",
-                 stiffeners: Stiffeners | None = None, **overrides) -> Bridge:
+def build_bridge(
+    name: str = "paper",
+    h: float = DEFAULT_H,
+    variant: str = "corrugated",
+    stiffeners: Stiffeners | None = None,
+    **overrides,
+) -> Bridge:
     """Girder, mesh and model of a preset bridge.
 
     Args:
@@ -105,13 +110,15 @@ def build_bridge(name: str = "paper", h: float = DEFAULT_H, variant: str = "corr
     girder = paper_girder(variant, **overrides)
     stiff = PAPER_STIFFENERS[variant] if stiffeners is None else stiffeners
     low = estimated_dof(girder, h)
-    check_memory(f"the {name} girder at h = {h:g} m (at least {low:.3g} DOF)", BYTES_PER_DOF * low,
-                 "use a coarser mesh (a larger h)")
+    check_memory(
+        f"the {name} girder at h = {h:g} m (at least {low:.3g} DOF)",
+        BYTES_PER_DOF * low,
+        "use a coarser mesh (a larger h)",
+    )
     with progress.phase(f"meshing the {name} girder ({variant}, h = {h:g} m)"):
         mesh = add_stiffeners(mesh_box_girder(girder, h), stiff, girder.diaphragm_x)
         model = model_from_mesh(mesh)
-    return Bridge(name=name, variant=variant, h=float(h), girder=girder, stiffeners=stiff, mesh=mesh,
-                  model=model)
+    return Bridge(name=name, variant=variant, h=float(h), girder=girder, stiffeners=stiff, mesh=mesh, model=model)
 
 
 def estimated_dof(girder: BoxGirder, h: float) -> float:

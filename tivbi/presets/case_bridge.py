@@ -1,4 +1,5 @@
 """The finite-element bridge a case's ``[bridge]`` table asks for."""
+
 from __future__ import annotations
 
 from dataclasses import dataclass

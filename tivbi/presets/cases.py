@@ -1,11 +1,11 @@
 """Case presets: TOML files in tivbi/presets/cases/, with keyword overrides."""
-from __future__ import annotations
 
-from tivbi.errors import InputError
+from __future__ import annotations
 
 from importlib import resources
 
 from tivbi.case import Case
+from tivbi.errors import InputError
 
 #: keyword -> dotted case field, for presets.case(name, **overrides)
 ALIASES = {

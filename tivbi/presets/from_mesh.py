@@ -15,15 +15,15 @@
   bearing node (``bearings_y`` with one value) also fixes rx there, a
   torsional restraint, since nothing else would stop the rotation about x.
 """
-from __future__ import annotations
 
-from tivbi.errors import InputError
-from tivbi.resources import check_memory
+from __future__ import annotations
 
 import numpy as np
 
+from tivbi.errors import InputError
 from tivbi.fem import Model
 from tivbi.mesh import Mesh
+from tivbi.resources import check_memory
 
 
 def beam_up_vectors(nodes: np.ndarray, lines: np.ndarray) -> np.ndarray:
@@ -36,8 +36,10 @@ def beam_up_vectors(nodes: np.ndarray, lines: np.ndarray) -> np.ndarray:
 def apply_supports(model: Model, supports) -> None:
     """Fix the support node sets (see the module notes); needs at least two lines."""
     if len(supports) < 2:
-        raise InputError(f"supports: the mesh has {len(supports)} support line(s) (node sets support_0, "
-                         f"support_1, ...); a girder needs two or more")
+        raise InputError(
+            f"supports: the mesh has {len(supports)} support line(s) (node sets support_0, "
+            f"support_1, ...); a girder needs two or more"
+        )
     for k, ids in enumerate(supports):
         model.fix(ids, ("ux", "uy", "uz") if k == 0 else ("uy", "uz"))
         if len(np.unique(np.round(model.nodes[ids, 1], 9))) < 2:
@@ -55,11 +57,16 @@ def model_from_mesh(mesh: Mesh) -> Model:
     A mesh whose model would not fit in memory (BYTES_PER_DOF per DOF) is refused
     before anything is allocated."""
     n_dof = 6 * len(mesh.nodes)
-    check_memory(f"a model of {n_dof} DOF ({len(mesh.quads)} shells)", BYTES_PER_DOF * n_dof,
-                 "use a coarser mesh (a larger bridge.h_m)")
+    check_memory(
+        f"a model of {n_dof} DOF ({len(mesh.quads)} shells)",
+        BYTES_PER_DOF * n_dof,
+        "use a coarser mesh (a larger bridge.h_m)",
+    )
     model = Model(mesh.nodes)
-    for kind, conn, part, sec in (("quad", mesh.quads, mesh.quad_part, mesh.quad_section),
-                                  ("line", mesh.lines, mesh.line_part, mesh.line_section)):
+    for kind, conn, part, sec in (
+        ("quad", mesh.quads, mesh.quad_part, mesh.quad_section),
+        ("line", mesh.lines, mesh.line_part, mesh.line_section),
+    ):
         if not len(conn):
             continue
         pairs = np.unique(np.stack([part, sec], axis=1), axis=0)
@@ -68,8 +75,10 @@ def model_from_mesh(mesh: Mesh) -> Model:
             tag, name = mesh.part_names[p], mesh.section_names[s]
             spec = mesh.sections.get(name)
             if spec is None:
-                raise InputError(f"{kind} {int(np.flatnonzero(sel)[0])} (part {tag!r}) has section {name!r}, "
-                                 f"which has no definition; defined: {sorted(mesh.sections)}")
+                raise InputError(
+                    f"{kind} {int(np.flatnonzero(sel)[0])} (part {tag!r}) has section {name!r}, "
+                    f"which has no definition; defined: {sorted(mesh.sections)}"
+                )
             if spec.kind == "shell":
                 model.add_shells(conn[sel], spec, tag=tag)
             elif spec.kind == "truss":

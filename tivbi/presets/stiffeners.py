@@ -24,17 +24,17 @@ Target positions are snapped to the nearest node column / line of the mesh
 (exact for the paper's meshes at h = 1 ... 0.0625 m for the web stiffeners, within
 half a column spacing otherwise).
 """
-from __future__ import annotations
 
-from tivbi import validate
-from tivbi.errors import InputError
+from __future__ import annotations
 
 import math
 from dataclasses import dataclass
 
 import numpy as np
 
-from tivbi.mesh import BeamSpec, Material, Mesh, STEEL_Q345
+from tivbi import validate
+from tivbi.errors import InputError
+from tivbi.mesh import STEEL_Q345, BeamSpec, Material, Mesh
 
 PART = "stiffener"
 
@@ -79,17 +79,22 @@ class Rib:
         n = plate_material.E / self.material.E
         tp = plate_thickness
         # (area, centroid above the plate mid-plane, own inertia) of plate strip, rib web, rib flange
-        parts = np.array([
-            [n * strip_width * tp, 0.0, n * strip_width * tp ** 3 / 12],
-            [self.depth * self.thickness, tp / 2 + self.depth / 2, self.thickness * self.depth ** 3 / 12],
-            [self.flange_width * self.flange_thickness, tp / 2 + self.depth + self.flange_thickness / 2,
-             self.flange_width * self.flange_thickness ** 3 / 12],
-        ])
+        parts = np.array(
+            [
+                [n * strip_width * tp, 0.0, n * strip_width * tp**3 / 12],
+                [self.depth * self.thickness, tp / 2 + self.depth / 2, self.thickness * self.depth**3 / 12],
+                [
+                    self.flange_width * self.flange_thickness,
+                    tp / 2 + self.depth + self.flange_thickness / 2,
+                    self.flange_width * self.flange_thickness**3 / 12,
+                ],
+            ]
+        )
         a, z, own = parts.T
         zc = np.sum(a * z) / np.sum(a)
         iy = float(np.sum(own + a * (z - zc) ** 2) - own[0])
-        iz = self.depth * self.thickness ** 3 / 12 + self.flange_thickness * self.flange_width ** 3 / 12
-        j = (self.depth * self.thickness ** 3 + self.flange_width * self.flange_thickness ** 3) / 3
+        iz = self.depth * self.thickness**3 / 12 + self.flange_thickness * self.flange_width**3 / 12
+        j = (self.depth * self.thickness**3 + self.flange_width * self.flange_thickness**3) / 3
         return BeamSpec(E=self.material.E, G=self.material.G, A=self.area, Iy=iy, Iz=iz, J=j, rho=self.material.rho)
 
 
@@ -117,8 +122,10 @@ class Stiffeners:
         eta = tuple(float(e) for e in self.bottom_eta)
         object.__setattr__(self, "bottom_eta", eta)
         if any(not -1.0 < e < 1.0 for e in eta):
-            raise InputError(f"Stiffeners.bottom_eta = {self.bottom_eta!r}: fractions of the bottom half-width "
-                             f"must lie in (-1, 1) (the webs are at -1 and 1)")
+            raise InputError(
+                f"Stiffeners.bottom_eta = {self.bottom_eta!r}: fractions of the bottom half-width "
+                f"must lie in (-1, 1) (the webs are at -1 and 1)"
+            )
         if eta and self.bottom_rib is None:
             raise InputError("Stiffeners.bottom_eta is given but bottom_rib is None: give the rib section")
 
@@ -133,8 +140,10 @@ def _column_grid(mesh: Mesh, ids: np.ndarray, across: int, what: str) -> np.ndar
     ids = ids[np.lexsort((p[:, across], np.round(p[:, 0], 9)))]
     _, counts = np.unique(np.round(mesh.nodes[ids, 0], 9), return_counts=True)
     if np.ptp(counts) != 0:
-        raise InputError(f"stiffeners: the {what} nodes do not form columns of equal size along x "
-                         f"({counts.min()}..{counts.max()} per column); stiffeners need a structured box-girder mesh")
+        raise InputError(
+            f"stiffeners: the {what} nodes do not form columns of equal size along x "
+            f"({counts.min()}..{counts.max()} per column); stiffeners need a structured box-girder mesh"
+        )
     return ids.reshape(len(counts), counts[0])
 
 
@@ -184,8 +193,11 @@ def add_stiffeners(mesh: Mesh, stiffeners: Stiffeners, diaphragm_x) -> Mesh:
         left = _column_grid(mesh, web[mesh.nodes[web, 1] < 0], 2, "left web")
         cols, spacing = _bay_targets(mesh.nodes[right[:, 0], 0], dx, stiffeners.web_spacing)
         t, mat = plate("web")
-        add("web_stiffener", np.concatenate([_chains(right[cols], 1), _chains(left[cols], 1)]),
-            stiffeners.web_rib.section(t, mat, spacing))
+        add(
+            "web_stiffener",
+            np.concatenate([_chains(right[cols], 1), _chains(left[cols], 1)]),
+            stiffeners.web_rib.section(t, mat, spacing),
+        )
     if stiffeners.bottom_eta or stiffeners.crossbeam is not None:
         bottom = _column_grid(mesh, mesh.nodes_of("bottom"), 1, "bottom slab")
         t, mat = plate("bottom")
@@ -194,16 +206,25 @@ def add_stiffeners(mesh: Mesh, stiffeners: Stiffeners, diaphragm_x) -> Mesh:
             eta = np.linspace(-1.0, 1.0, bottom.shape[1])
             rows = np.unique(np.argmin(np.abs(eta[None, :] - np.asarray(stiffeners.bottom_eta)[:, None]), axis=1))
             width = float(np.ptp(mesh.nodes[bottom[0], 1]))
-            add("bottom_rib", _chains(bottom[:, rows], 0),
-                stiffeners.bottom_rib.section(t, mat, width / (len(rows) + 1)))
+            add(
+                "bottom_rib",
+                _chains(bottom[:, rows], 0),
+                stiffeners.bottom_rib.section(t, mat, width / (len(rows) + 1)),
+            )
         if stiffeners.crossbeam is not None:
             cols, spacing = _bay_targets(x_cols, dx, stiffeners.crossbeam_spacing)
             add("crossbeam", _chains(bottom[cols], 1), stiffeners.crossbeam.section(t, mat, spacing))
     new = np.concatenate(lines)
     return Mesh.from_tags(
-        mesh.nodes, mesh.quads, mesh.quad_part_names, mesh.quad_section_names, sections=sections,
+        mesh.nodes,
+        mesh.quads,
+        mesh.quad_part_names,
+        mesh.quad_section_names,
+        sections=sections,
         lines=np.concatenate([mesh.lines, new]),
         line_parts=np.concatenate([np.asarray(mesh.part_names, dtype=object)[mesh.line_part], [PART] * len(new)]),
         line_sections=np.concatenate([np.asarray(mesh.section_names, dtype=object)[mesh.line_section], names]),
-        node_sets=dict(mesh.node_sets), deck_grid=mesh.deck_grid, junctions=mesh.junctions,
+        node_sets=dict(mesh.node_sets),
+        deck_grid=mesh.deck_grid,
+        junctions=mesh.junctions,
     )

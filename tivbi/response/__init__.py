@@ -12,6 +12,7 @@ fatigue (EN 1993-1-9) and ride comfort (ISO 2631-1).
 ``static_midspan_deflection_m`` (m, downward positive); plain arrays go to
 :func:`impact_factor_from_signals`.
 """
+
 from tivbi.response.codes import (
     CodeRow,
     aashto_lrfd_2012,

@@ -8,14 +8,15 @@ paper and the review literature cite for the editions named (not checked
 against the standards' own texts); the paper's own values for its 30 m,
 4.84 Hz bridge are quoted in each docstring.
 """
-from __future__ import annotations
 
-from tivbi import validate
-from tivbi.errors import InputError
+from __future__ import annotations
 
 import math
 import numbers
 from typing import NamedTuple
+
+from tivbi import validate
+from tivbi.errors import InputError
 
 FEET_PER_M = 1.0 / 0.3048
 
@@ -23,8 +24,8 @@ JRA_BRIDGE_TYPES = ("steel", "rc", "pc")
 JRA_LOADS = ("T", "L")
 AASHTO_LRFD_CASES = {
     "deck-joints": 0.75,  # deck joints, all limit states
-    "fatigue": 0.15,      # all other components, fatigue and fracture limit state
-    "other": 0.33,        # all other components, all other limit states
+    "fatigue": 0.15,  # all other components, fatigue and fracture limit state
+    "other": 0.33,  # all other components, all other limit states
 }
 EN_1991_2_AS_QUOTED = {"shear": 0.2, "moment": 0.4}
 
@@ -148,8 +149,9 @@ def en_1991_2_as_quoted(effect: str) -> float:
     return EN_1991_2_AS_QUOTED[effect]
 
 
-def design_code_table(span_m: float = PAPER_SPAN_M, frequency_hz: float = PAPER_FREQUENCY_HZ,
-                      axles: int = PAPER_AXLES) -> list[CodeRow]:
+def design_code_table(
+    span_m: float = PAPER_SPAN_M, frequency_hz: float = PAPER_FREQUENCY_HZ, axles: int = PAPER_AXLES
+) -> list[CodeRow]:
     """Every code's impact factor for a bridge of span ``span_m``, first frequency ``frequency_hz``
     and a vehicle with ``axles`` axles, in the order of the paper's Fig. 17 discussion."""
     return [
@@ -167,12 +169,19 @@ def design_code_table(span_m: float = PAPER_SPAN_M, frequency_hz: float = PAPER_
 
 def add_cli_arguments(parser) -> None:
     """Arguments of ``tivbi codes`` (defaults: the paper's bridge and truck)."""
-    parser.add_argument("--span-m", default=str(PAPER_SPAN_M),
-                        help=f"span length, m (default {PAPER_SPAN_M:g}, the paper's bridge)")
-    parser.add_argument("--frequency-hz", default=str(PAPER_FREQUENCY_HZ),
-                        help=f"first vertical bending frequency, Hz (default {PAPER_FREQUENCY_HZ:g})")
-    parser.add_argument("--axles", default=str(PAPER_AXLES),
-                        help=f"axles of the design vehicle (default {PAPER_AXLES}, the paper's truck)")
+    parser.add_argument(
+        "--span-m", default=str(PAPER_SPAN_M), help=f"span length, m (default {PAPER_SPAN_M:g}, the paper's bridge)"
+    )
+    parser.add_argument(
+        "--frequency-hz",
+        default=str(PAPER_FREQUENCY_HZ),
+        help=f"first vertical bending frequency, Hz (default {PAPER_FREQUENCY_HZ:g})",
+    )
+    parser.add_argument(
+        "--axles",
+        default=str(PAPER_AXLES),
+        help=f"axles of the design vehicle (default {PAPER_AXLES}, the paper's truck)",
+    )
 
 
 def run_cli(args) -> int:
@@ -187,8 +196,10 @@ def run_cli(args) -> int:
     if axles < 1 or str(axles) != args.axles.strip():
         raise InputError(f"--axles = {args.axles!r}: must be a whole number of axles >= 1")
     rows = design_code_table(span, frequency, axles)
-    print(f"Design-code impact factors: span {span:g} m ({span * FEET_PER_M:.1f} ft), "
-          f"first frequency {frequency:g} Hz, {axles} axle{'s' if axles > 1 else ''}")
+    print(
+        f"Design-code impact factors: span {span:g} m ({span * FEET_PER_M:.1f} ft), "
+        f"first frequency {frequency:g} Hz, {axles} axle{'s' if axles > 1 else ''}"
+    )
     width_code = max(len(r.code) for r in rows)
     width_clause = max(len(r.clause) for r in rows)
     print(f"  {'code':<{width_code}}  {'clause':<{width_clause}}  mu")

@@ -63,6 +63,7 @@ VDV / (a_w T^(1/4)) > 1.75 (§6.3.3, Eqs. 6-7). Integrals are sums x dt.
 :data:`COMFORT_REACTIONS` is the informative scale of Annex C.2.3 for public
 transport (overlapping ranges of a_w, m/s^2).
 """
+
 from __future__ import annotations
 
 import math
@@ -181,9 +182,11 @@ def weighting_sos(dt_s: float, weighting: str = "Wk") -> np.ndarray:
     rows = []
     for b, a, f_warp in _analogue_sections(WEIGHTING_PARAMETERS[name]):
         if not f_warp < nyquist:
-            raise InputError(f"dt_s = {dt_s!r}: method 'bilinear' needs the {name} corner at {f_warp:g} Hz below the "
-                             f"Nyquist frequency, {nyquist:.6g} Hz here (dt_s < {0.5 / f_warp:.6g} s); "
-                             "method 'fft' takes any time step")
+            raise InputError(
+                f"dt_s = {dt_s!r}: method 'bilinear' needs the {name} corner at {f_warp:g} Hz below the "
+                f"Nyquist frequency, {nyquist:.6g} Hz here (dt_s < {0.5 / f_warp:.6g} s); "
+                "method 'fft' takes any time step"
+            )
         w = 2.0 * math.pi * f_warp
         fs_warped = w / (2.0 * math.tan(0.5 * w * dt))  # scipy's bilinear uses s = 2 fs (z - 1) / (z + 1)
         bz, az = bilinear(b, a, fs=fs_warped)
@@ -237,8 +240,9 @@ def crest_factor(a_m_s2, dt_s: float, weighting: str | None = "Wk", *, method: s
     return float(np.max(np.abs(aw))) / rms if rms > 0.0 else math.nan
 
 
-def running_rms(a_m_s2, dt_s: float, weighting: str | None = "Wk", *, method: str = "fft",
-                tau_s: float = DEFAULT_TAU_S) -> np.ndarray:
+def running_rms(
+    a_m_s2, dt_s: float, weighting: str | None = "Wk", *, method: str = "fft", tau_s: float = DEFAULT_TAU_S
+) -> np.ndarray:
     """Running r.m.s. of a_w with linear integration over the last ``tau_s`` (ISO 2631-1 §6.3.1, Eq. 2), m/s^2.
 
     The window is round(tau_s / dt_s) samples (at least one); before the
@@ -248,8 +252,9 @@ def running_rms(a_m_s2, dt_s: float, weighting: str | None = "Wk", *, method: st
     return _running_rms(aw, _dt(dt_s), _tau(tau_s, dt_s))
 
 
-def mtvv(a_m_s2, dt_s: float, weighting: str | None = "Wk", *, method: str = "fft",
-         tau_s: float = DEFAULT_TAU_S) -> float:
+def mtvv(
+    a_m_s2, dt_s: float, weighting: str | None = "Wk", *, method: str = "fft", tau_s: float = DEFAULT_TAU_S
+) -> float:
     """Maximum transient vibration value: the largest :func:`running_rms` (m/s^2, ISO 2631-1 §6.3.1)."""
     return float(running_rms(a_m_s2, dt_s, weighting, method=method, tau_s=tau_s).max())
 
@@ -260,8 +265,9 @@ def comfort_reactions(rms_m_s2: float) -> tuple[str, ...]:
     return tuple(label for lo, hi, label in COMFORT_REACTIONS if lo <= value < hi)
 
 
-def comfort_report(a_m_s2, dt_s: float, weighting: str | None = "Wk", *, method: str = "fft",
-                   tau_s: float = DEFAULT_TAU_S) -> ComfortReport:
+def comfort_report(
+    a_m_s2, dt_s: float, weighting: str | None = "Wk", *, method: str = "fft", tau_s: float = DEFAULT_TAU_S
+) -> ComfortReport:
     """All the ISO 2631-1 values of one acceleration history (m/s^2, step ``dt_s``), weighted once."""
     dt = _dt(dt_s)
     name = None if weighting is None else _weighting(weighting)
@@ -277,28 +283,40 @@ def comfort_report(a_m_s2, dt_s: float, weighting: str | None = "Wk", *, method:
     else:
         crest = mtvv_ratio = vdv_ratio = math.nan
     sufficient = bool(crest <= CREST_FACTOR_LIMIT and mtvv_ratio <= MTVV_RATIO_LIMIT and vdv_ratio <= VDV_RATIO_LIMIT)
-    return ComfortReport(weighting=name, method=None if name is None else choice("method", method, METHODS,
-                                                                                 fold_case=True),
-                         dt_s=dt, duration_s=duration, weighted_m_s2=aw, rms_m_s2=rms, vdv_m_s1_75=dose,
-                         peak_m_s2=peak, crest_factor=crest, mtvv_m_s2=transient, tau_s=tau * dt,
-                         mtvv_ratio=mtvv_ratio, vdv_ratio=vdv_ratio, basic_method_sufficient=sufficient,
-                         reactions=comfort_reactions(rms))
+    return ComfortReport(
+        weighting=name,
+        method=None if name is None else choice("method", method, METHODS, fold_case=True),
+        dt_s=dt,
+        duration_s=duration,
+        weighted_m_s2=aw,
+        rms_m_s2=rms,
+        vdv_m_s1_75=dose,
+        peak_m_s2=peak,
+        crest_factor=crest,
+        mtvv_m_s2=transient,
+        tau_s=tau * dt,
+        mtvv_ratio=mtvv_ratio,
+        vdv_ratio=vdv_ratio,
+        basic_method_sufficient=sufficient,
+        reactions=comfort_reactions(rms),
+    )
 
 
 def _analogue_sections(p: WeightingParameters):
     """(numerator, denominator, prewarp frequency Hz) of each second-order section, descending powers of s."""
     w1, w2 = 2.0 * math.pi * p.f1_hz, 2.0 * math.pi * p.f2_hz
     sections = [
-        (np.array([1.0, 0.0, 0.0]), np.array([1.0, math.sqrt(2.0) * w1, w1 * w1]), p.f1_hz),   # high-pass
-        (np.array([w2 * w2]), np.array([1.0, math.sqrt(2.0) * w2, w2 * w2]), p.f2_hz),         # low-pass
+        (np.array([1.0, 0.0, 0.0]), np.array([1.0, math.sqrt(2.0) * w1, w1 * w1]), p.f1_hz),  # high-pass
+        (np.array([w2 * w2]), np.array([1.0, math.sqrt(2.0) * w2, w2 * w2]), p.f2_hz),  # low-pass
     ]
     if p.f4_hz is not None:  # acceleration-velocity transition
         w3, w4 = 2.0 * math.pi * p.f3_hz, 2.0 * math.pi * p.f4_hz
         sections.append((np.array([w4 * w4 / w3, w4 * w4]), np.array([1.0, w4 / p.q4, w4 * w4]), p.f4_hz))
     if p.f6_hz is not None:  # upward step: (s^2 + w5/Q5 s + w5^2) / (s^2 + w6/Q6 s + w6^2)
         w5, w6 = 2.0 * math.pi * p.f5_hz, 2.0 * math.pi * p.f6_hz
-        sections.append((np.array([1.0, w5 / p.q5, w5 * w5]), np.array([1.0, w6 / p.q6, w6 * w6]),
-                         math.sqrt(p.f5_hz * p.f6_hz)))
+        sections.append(
+            (np.array([1.0, w5 / p.q5, w5 * w5]), np.array([1.0, w6 / p.q6, w6 * w6]), math.sqrt(p.f5_hz * p.f6_hz))
+        )
     return sections
 
 

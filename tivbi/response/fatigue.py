@@ -48,6 +48,7 @@ the full cycle); in general the residues of consecutive crossings pair into
 full cycles that span crossings, which can give somewhat more damage per
 crossing than ``damage_per_crossing`` (count the repeated history to see it).
 """
+
 from __future__ import annotations
 
 import math
@@ -60,13 +61,13 @@ from tivbi.validate import choice, history, number
 
 #: Detail categories (Delta_sigma_C in MPa) of EN 1993-1-9:2005 Tables 8.1-8.10 and Fig. 7.1.
 DETAIL_CATEGORIES_MPA = (160, 140, 125, 112, 100, 90, 80, 71, 63, 56, 50, 45, 40, 36)
-N_C = 2e6   # cycles at the reference fatigue strength Delta_sigma_C
-N_D = 5e6   # cycles at the constant amplitude fatigue limit Delta_sigma_D
-N_L = 1e8   # cycles at the cut-off limit Delta_sigma_L
-M1 = 3.0    # slope above Delta_sigma_D
-M2 = 5.0    # slope between Delta_sigma_L and Delta_sigma_D
-RATIO_D_C = (N_C / N_D) ** (1.0 / M1)   # (2/5)^(1/3) = 0.7368
-RATIO_L_D = (N_D / N_L) ** (1.0 / M2)   # (5/100)^(1/5) = 0.5493
+N_C = 2e6  # cycles at the reference fatigue strength Delta_sigma_C
+N_D = 5e6  # cycles at the constant amplitude fatigue limit Delta_sigma_D
+N_L = 1e8  # cycles at the cut-off limit Delta_sigma_L
+M1 = 3.0  # slope above Delta_sigma_D
+M2 = 5.0  # slope between Delta_sigma_L and Delta_sigma_D
+RATIO_D_C = (N_C / N_D) ** (1.0 / M1)  # (2/5)^(1/3) = 0.7368
+RATIO_L_D = (N_D / N_L) ** (1.0 / M2)  # (5/100)^(1/5) = 0.5493
 
 #: EN 1993-1-9:2005 Table 3.1, recommended gamma_Mf by (assessment method, consequence of failure).
 GAMMA_MF_TABLE_3_1 = {
@@ -114,9 +115,11 @@ class DetailCategory:
         if ok:
             ok = math.isfinite(float(value)) and float(value) in DETAIL_CATEGORIES_MPA
         if not ok:
-            raise InputError(f"delta_sigma_c_mpa = {value!r}: the detail category must be one of EN 1993-1-9's "
-                             f"{', '.join(map(str, DETAIL_CATEGORIES_MPA))} (MPa, the fatigue strength at 2e6 "
-                             "cycles)")
+            raise InputError(
+                f"delta_sigma_c_mpa = {value!r}: the detail category must be one of EN 1993-1-9's "
+                f"{', '.join(map(str, DETAIL_CATEGORIES_MPA))} (MPa, the fatigue strength at 2e6 "
+                "cycles)"
+            )
         object.__setattr__(self, "delta_sigma_c_mpa", float(value))
 
     @property
@@ -161,16 +164,21 @@ class Cycles:
         n = arrays["ranges_pa"].size
         for name, a in arrays.items():
             if a.size != n:
-                raise InputError(f"{name}: {a.size} values; ranges_pa, means_pa and counts must have equal lengths "
-                                 f"(ranges_pa has {n})")
+                raise InputError(
+                    f"{name}: {a.size} values; ranges_pa, means_pa and counts must have equal lengths "
+                    f"(ranges_pa has {n})"
+                )
         bad = np.flatnonzero(arrays["ranges_pa"] < 0.0)
         if bad.size:
-            raise InputError(f"ranges_pa[{bad[0]}] = {float(arrays['ranges_pa'][bad[0]])!r}: stress ranges must be "
-                             ">= 0 Pa")
+            raise InputError(
+                f"ranges_pa[{bad[0]}] = {float(arrays['ranges_pa'][bad[0]])!r}: stress ranges must be >= 0 Pa"
+            )
         bad = np.flatnonzero(arrays["counts"] <= 0.0)
         if bad.size:
-            raise InputError(f"counts[{bad[0]}] = {float(arrays['counts'][bad[0]])!r}: cycle counts must be > 0 "
-                             "(0.5 for a half cycle, 1.0 for a full one)")
+            raise InputError(
+                f"counts[{bad[0]}] = {float(arrays['counts'][bad[0]])!r}: cycle counts must be > 0 "
+                "(0.5 for a half cycle, 1.0 for a full one)"
+            )
         for name, a in arrays.items():
             a.flags.writeable = False
             object.__setattr__(self, name, a)
@@ -215,8 +223,11 @@ def rainflow_cycles(stress_pa) -> Cycles:
     try:
         import rainflow
     except ImportError as exc:
-        raise ModuleNotFoundError("rainflow_cycles needs the 'rainflow' package (ASTM E1049-85 rainflow counting): "
-                                  "pip install 'rainflow>=3.2'", name="rainflow") from exc
+        raise ModuleNotFoundError(
+            "rainflow_cycles needs the 'rainflow' package (ASTM E1049-85 rainflow counting): "
+            "pip install 'rainflow>=3.2'",
+            name="rainflow",
+        ) from exc
     stress = history("stress_pa", stress_pa)
     rows = [(rng, mean, count) for rng, mean, count, _, _ in rainflow.extract_cycles(stress) if rng > 0.0]
     if not rows:
@@ -225,8 +236,7 @@ def rainflow_cycles(stress_pa) -> Cycles:
     return Cycles(ranges, means, counts)
 
 
-def endurance_cycles(range_pa, category, *, gamma_ff: float = DEFAULT_GAMMA_FF,
-                     gamma_mf: float = DEFAULT_GAMMA_MF):
+def endurance_cycles(range_pa, category, *, gamma_ff: float = DEFAULT_GAMMA_FF, gamma_mf: float = DEFAULT_GAMMA_MF):
     """Endurance N_R of a stress range (EN 1993-1-9:2005 §7.1, Fig. 7.1), with partial factors.
 
     ``range_pa`` is a range >= 0 in Pa or an array of them; ``category`` a
@@ -244,14 +254,16 @@ def endurance_cycles(range_pa, category, *, gamma_ff: float = DEFAULT_GAMMA_FF,
         raise InputError(f"range_pa = {range_pa!r}: must be a stress range in Pa or an array of them") from None
     bad = np.flatnonzero(~(np.isfinite(ranges) & (ranges >= 0.0)))
     if bad.size:
-        raise InputError(f"range_pa[{bad[0]}] = {float(ranges.flat[bad[0]])!r}: stress ranges must be finite and "
-                         ">= 0 Pa")
+        raise InputError(
+            f"range_pa[{bad[0]}] = {float(ranges.flat[bad[0]])!r}: stress ranges must be finite and >= 0 Pa"
+        )
     n = _endurance(ranges, category, gff, gmf)
     return float(n[0]) if scalar else n.reshape(np.shape(range_pa))
 
 
-def miner_damage(cycles: Cycles, category, *, gamma_ff: float = DEFAULT_GAMMA_FF,
-                 gamma_mf: float = DEFAULT_GAMMA_MF) -> float:
+def miner_damage(
+    cycles: Cycles, category, *, gamma_ff: float = DEFAULT_GAMMA_FF, gamma_mf: float = DEFAULT_GAMMA_MF
+) -> float:
     """Palmgren-Miner damage D = sum n_i / N_R(Delta_sigma_i) of counted ``cycles`` (EN 1993-1-9 Annex A).
 
     ``cycles`` is a :class:`Cycles` (from :func:`rainflow_cycles`); the other
@@ -259,15 +271,23 @@ def miner_damage(cycles: Cycles, category, *, gamma_ff: float = DEFAULT_GAMMA_FF
     add nothing.
     """
     if not isinstance(cycles, Cycles):
-        raise InputError(f"cycles = {type(cycles).__name__} object: must be a Cycles record "
-                         "(rainflow_cycles(stress_pa) counts a stress history)")
+        raise InputError(
+            f"cycles = {type(cycles).__name__} object: must be a Cycles record "
+            "(rainflow_cycles(stress_pa) counts a stress history)"
+        )
     category = _category(category)
     gff, gmf = _factors(gamma_ff, gamma_mf)
     return float(np.sum(cycles.counts / _endurance(cycles.ranges_pa, category, gff, gmf)))
 
 
-def fatigue_report(stress_pa, category, *, gamma_ff: float = DEFAULT_GAMMA_FF, gamma_mf: float = DEFAULT_GAMMA_MF,
-                   bin_width_mpa: float = DEFAULT_BIN_WIDTH_MPA) -> FatigueReport:
+def fatigue_report(
+    stress_pa,
+    category,
+    *,
+    gamma_ff: float = DEFAULT_GAMMA_FF,
+    gamma_mf: float = DEFAULT_GAMMA_MF,
+    bin_width_mpa: float = DEFAULT_BIN_WIDTH_MPA,
+) -> FatigueReport:
     """Rainflow spectrum, Miner damage per crossing and crossings to failure of one crossing's ``stress_pa``.
 
     ``stress_pa`` is the stress history (Pa) at the detail during one crossing;
@@ -282,18 +302,29 @@ def fatigue_report(stress_pa, category, *, gamma_ff: float = DEFAULT_GAMMA_FF, g
     max_range = float(cycles.ranges_pa.max()) if cycles.ranges_pa.size else 0.0
     nbins = max(1, math.ceil(max_range / _MPA / width))
     if nbins > MAX_BINS:
-        raise InputError(f"bin_width_mpa = {bin_width_mpa!r}: the largest range, {max_range / _MPA:.6g} MPa, needs "
-                         f"{nbins} bins; at most {MAX_BINS} are made (use wider bins, and check that stress_pa is in "
-                         "Pa)")
+        raise InputError(
+            f"bin_width_mpa = {bin_width_mpa!r}: the largest range, {max_range / _MPA:.6g} MPa, needs "
+            f"{nbins} bins; at most {MAX_BINS} are made (use wider bins, and check that stress_pa is in "
+            "Pa)"
+        )
     edges = np.arange(nbins + 1) * width
     ranges_mpa = cycles.ranges_pa / _MPA
     damage = cycles.counts / _endurance(cycles.ranges_pa, category, gff, gmf)
     bin_counts, _ = np.histogram(ranges_mpa, bins=edges, weights=cycles.counts)
     bin_damage, _ = np.histogram(ranges_mpa, bins=edges, weights=damage)
     total = float(damage.sum())
-    return FatigueReport(category=category, gamma_ff=gff, gamma_mf=gmf, cycles=cycles, bin_edges_mpa=edges,
-                         bin_counts=bin_counts, bin_damage=bin_damage, damage_per_crossing=total,
-                         crossings_to_failure=1.0 / total if total > 0.0 else math.inf, max_range_pa=max_range)
+    return FatigueReport(
+        category=category,
+        gamma_ff=gff,
+        gamma_mf=gmf,
+        cycles=cycles,
+        bin_edges_mpa=edges,
+        bin_counts=bin_counts,
+        bin_damage=bin_damage,
+        damage_per_crossing=total,
+        crossings_to_failure=1.0 / total if total > 0.0 else math.inf,
+        max_range_pa=max_range,
+    )
 
 
 def _endurance(ranges_pa: np.ndarray, category: DetailCategory, gamma_ff: float, gamma_mf: float) -> np.ndarray:

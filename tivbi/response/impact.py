@@ -40,10 +40,8 @@ the record that kink alone gives max |HP(static)| / max static at 2 Hz of
 edge kinks are absorbed by the padding). That bias belongs to Eq. 10, not to
 the padding; compare with ``"definition"``.
 """
-from __future__ import annotations
 
-from tivbi import validate
-from tivbi.errors import InputError
+from __future__ import annotations
 
 import math
 import warnings
@@ -51,12 +49,15 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from tivbi import validate
+from tivbi.errors import InputError
+
 METHODS = ("highpass", "definition", "jtg-j21")
 DEFAULT_CUTOFF_HZ = 2.0
 DEFAULT_ORDER = 4
 AUTO_RANGE_HZ = (0.2, 10.0)
 AUTO_BELOW_BRIDGE_FREQUENCY = 0.9  # the auto scan stays below 0.9 x the bridge's first frequency
-AUTO_BELOW_NYQUIST = 0.9           # ... and below 0.9 x the Nyquist frequency
+AUTO_BELOW_NYQUIST = 0.9  # ... and below 0.9 x the Nyquist frequency
 AUTO_GRID_POINTS = 48
 PAD_CUTOFF_PERIODS = 4.0
 VALLEY_PROMINENCE = 1e-3
@@ -96,9 +97,15 @@ class ImpactFactor:
     valley_time_s: float | None = None
 
 
-def impact_factor(result, method: str = "highpass", cutoff_hz: float | str = DEFAULT_CUTOFF_HZ, *,
-                  order: int = DEFAULT_ORDER, bridge_frequency_hz: float | None = None,
-                  auto_range_hz: tuple[float, float] = AUTO_RANGE_HZ) -> ImpactFactor:
+def impact_factor(
+    result,
+    method: str = "highpass",
+    cutoff_hz: float | str = DEFAULT_CUTOFF_HZ,
+    *,
+    order: int = DEFAULT_ORDER,
+    bridge_frequency_hz: float | None = None,
+    auto_range_hz: tuple[float, float] = AUTO_RANGE_HZ,
+) -> ImpactFactor:
     """Impact factor of a simulation result.
 
     ``result`` is any object with ``t`` (s), ``midspan_deflection_m`` and
@@ -108,17 +115,32 @@ def impact_factor(result, method: str = "highpass", cutoff_hz: float | str = DEF
     signals = []
     for name in ("t", "midspan_deflection_m", "static_midspan_deflection_m"):
         if not hasattr(result, name):
-            raise InputError(f"result = {type(result).__name__} object: it has no attribute {name!r}; "
-                             "expected t, midspan_deflection_m and static_midspan_deflection_m")
+            raise InputError(
+                f"result = {type(result).__name__} object: it has no attribute {name!r}; "
+                "expected t, midspan_deflection_m and static_midspan_deflection_m"
+            )
         signals.append(getattr(result, name))
-    return impact_factor_from_signals(*signals, method=method, cutoff_hz=cutoff_hz, order=order,
-                                      bridge_frequency_hz=bridge_frequency_hz, auto_range_hz=auto_range_hz)
+    return impact_factor_from_signals(
+        *signals,
+        method=method,
+        cutoff_hz=cutoff_hz,
+        order=order,
+        bridge_frequency_hz=bridge_frequency_hz,
+        auto_range_hz=auto_range_hz,
+    )
 
 
-def impact_factor_from_signals(t, dynamic_m, static_m, method: str = "highpass",
-                               cutoff_hz: float | str = DEFAULT_CUTOFF_HZ, *, order: int = DEFAULT_ORDER,
-                               bridge_frequency_hz: float | None = None,
-                               auto_range_hz: tuple[float, float] = AUTO_RANGE_HZ) -> ImpactFactor:
+def impact_factor_from_signals(
+    t,
+    dynamic_m,
+    static_m,
+    method: str = "highpass",
+    cutoff_hz: float | str = DEFAULT_CUTOFF_HZ,
+    *,
+    order: int = DEFAULT_ORDER,
+    bridge_frequency_hz: float | None = None,
+    auto_range_hz: tuple[float, float] = AUTO_RANGE_HZ,
+) -> ImpactFactor:
     """Impact factor from arrays: ``t`` (s), ``dynamic_m`` and ``static_m`` (m), each (nt,).
 
     ``cutoff_hz`` (a number in (0, Nyquist) or ``"auto"``), ``order``,
@@ -130,28 +152,48 @@ def impact_factor_from_signals(t, dynamic_m, static_m, method: str = "highpass",
     t, dynamic, static, fs_hz = _check_signals(t, dynamic_m, static_m)
     static_max = float(static.max())
     i_dyn = int(np.argmax(dynamic))
-    common = dict(method=method, t=t, dynamic_m=dynamic, static_m=static, static_max_m=static_max,
-                  dynamic_max_m=float(dynamic[i_dyn]))
+    common = dict(
+        method=method,
+        t=t,
+        dynamic_m=dynamic,
+        static_m=static,
+        static_max_m=static_max,
+        dynamic_max_m=float(dynamic[i_dyn]),
+    )
     if method == "definition":
-        return ImpactFactor(value=float(dynamic[i_dyn]) / static_max - 1.0, peak_m=float(dynamic[i_dyn]),
-                            peak_time_s=float(t[i_dyn]), **common)
+        return ImpactFactor(
+            value=float(dynamic[i_dyn]) / static_max - 1.0,
+            peak_m=float(dynamic[i_dyn]),
+            peak_time_s=float(t[i_dyn]),
+            **common,
+        )
     if method == "jtg-j21":
         return _jtg_j21(t, dynamic, i_dyn, common)
     _check_order(order)
     if isinstance(cutoff_hz, str):
         if cutoff_hz != "auto":
             raise InputError(f"cutoff_hz = {cutoff_hz!r}: must be a frequency in Hz or 'auto'")
-        cutoff, _, rule = auto_cutoff_hz(t, dynamic, static, order=order, bridge_frequency_hz=bridge_frequency_hz,
-                                         auto_range_hz=auto_range_hz)
+        cutoff, _, rule = auto_cutoff_hz(
+            t, dynamic, static, order=order, bridge_frequency_hz=bridge_frequency_hz, auto_range_hz=auto_range_hz
+        )
     else:
         cutoff, rule = _check_cutoff(cutoff_hz, fs_hz), "fixed"
     highpass = zero_phase_highpass(dynamic, static, fs_hz, cutoff, order)
     lowpass = dynamic - highpass
     i_hp = int(np.argmax(np.abs(highpass)))
     peak = float(abs(highpass[i_hp]))
-    return ImpactFactor(value=peak / static_max, peak_m=peak, peak_time_s=float(t[i_hp]), cutoff_hz=cutoff,
-                        cutoff_rule=rule, filter_order=order, highpass_m=highpass, lowpass_m=lowpass,
-                        cutoff_residual_m=float(lowpass.max()) - static_max, **common)
+    return ImpactFactor(
+        value=peak / static_max,
+        peak_m=peak,
+        peak_time_s=float(t[i_hp]),
+        cutoff_hz=cutoff,
+        cutoff_rule=rule,
+        filter_order=order,
+        highpass_m=highpass,
+        lowpass_m=lowpass,
+        cutoff_residual_m=float(lowpass.max()) - static_max,
+        **common,
+    )
 
 
 def zero_phase_highpass(dynamic_m, static_m, fs_hz: float, cutoff_hz: float, order: int = DEFAULT_ORDER) -> np.ndarray:
@@ -166,8 +208,10 @@ def zero_phase_highpass(dynamic_m, static_m, fs_hz: float, cutoff_hz: float, ord
     dynamic = np.asarray(dynamic_m, dtype=float)
     static = np.asarray(static_m, dtype=float)
     if dynamic.ndim != 1 or dynamic.shape != static.shape or dynamic.size < 3:
-        raise InputError(f"dynamic_m, static_m: shapes {dynamic.shape}, {static.shape}; must be equal and 1-D "
-                         "with at least 3 samples")
+        raise InputError(
+            f"dynamic_m, static_m: shapes {dynamic.shape}, {static.shape}; must be equal and 1-D "
+            "with at least 3 samples"
+        )
     if not (isinstance(fs_hz, (int, float)) and math.isfinite(fs_hz) and fs_hz > 0.0):
         raise InputError(f"fs_hz = {fs_hz!r}: must be a positive sampling frequency in Hz")
     _check_order(order)
@@ -177,13 +221,24 @@ def zero_phase_highpass(dynamic_m, static_m, fs_hz: float, cutoff_hz: float, ord
     residual = dynamic - static
     omega = 2.0 * math.pi * _dominant_frequency_hz(residual, fs_hz, cutoff_hz) / fs_hz  # rad per sample
     padded = _point_reflection(static, npad) + np.concatenate(
-        [_sinusoid_continuation(residual[::-1], npad, omega)[::-1], residual,
-         _sinusoid_continuation(residual, npad, omega)])
-    return sosfiltfilt(sos, padded, padtype=None)[npad:npad + dynamic.size]
+        [
+            _sinusoid_continuation(residual[::-1], npad, omega)[::-1],
+            residual,
+            _sinusoid_continuation(residual, npad, omega),
+        ]
+    )
+    return sosfiltfilt(sos, padded, padtype=None)[npad : npad + dynamic.size]
 
 
-def auto_cutoff_hz(t, dynamic_m, static_m, *, order: int = DEFAULT_ORDER, bridge_frequency_hz: float | None = None,
-                   auto_range_hz: tuple[float, float] = AUTO_RANGE_HZ) -> tuple[float, float, str]:
+def auto_cutoff_hz(
+    t,
+    dynamic_m,
+    static_m,
+    *,
+    order: int = DEFAULT_ORDER,
+    bridge_frequency_hz: float | None = None,
+    auto_range_hz: tuple[float, float] = AUTO_RANGE_HZ,
+) -> tuple[float, float, str]:
     """The paper's cut-off rule: the low-pass part (dynamic - high-pass) peaks at the static maximum.
 
     With e(fc) = max(dynamic - highpass_fc(dynamic)) - max(static), the scan
@@ -222,10 +277,13 @@ def auto_cutoff_hz(t, dynamic_m, static_m, *, order: int = DEFAULT_ORDER, bridge
         fc = float(brentq(excess, grid[k], grid[k + 1], xtol=1e-9, rtol=1e-6))
         return fc, excess(fc), "auto"
     k = int(np.argmin(np.abs(e)))
-    warnings.warn(f"cutoff_hz = 'auto': the low-pass maximum does not rise through the static maximum "
-                  f"({static_max:.6g} m) between {lo:.4g} and {hi:.4g} Hz (excess {e[0]:.3g} m at {lo:.4g} Hz, "
-                  f"{e[-1]:.3g} m at {hi:.4g} Hz); using the closest, {grid[k]:.4g} Hz", RuntimeWarning,
-                  stacklevel=3)
+    warnings.warn(
+        f"cutoff_hz = 'auto': the low-pass maximum does not rise through the static maximum "
+        f"({static_max:.6g} m) between {lo:.4g} and {hi:.4g} Hz (excess {e[0]:.3g} m at {lo:.4g} Hz, "
+        f"{e[-1]:.3g} m at {hi:.4g} Hz); using the closest, {grid[k]:.4g} Hz",
+        RuntimeWarning,
+        stacklevel=3,
+    )
     return float(grid[k]), float(e[k]), "auto-closest"
 
 
@@ -234,8 +292,9 @@ def _jtg_j21(t, dynamic, i_peak: int, common: dict) -> ImpactFactor:
 
     f_dmax = float(dynamic[i_peak])
     if not f_dmax > 0.0:
-        raise InputError(f"dynamic_m: its maximum is {f_dmax!r} m; method 'jtg-j21' needs a positive "
-                         "(downward) peak deflection")
+        raise InputError(
+            f"dynamic_m: its maximum is {f_dmax!r} m; method 'jtg-j21' needs a positive (downward) peak deflection"
+        )
     valleys, _ = find_peaks(-dynamic, prominence=VALLEY_PROMINENCE * f_dmax)
     after, before = valleys[valleys > i_peak], valleys[valleys < i_peak]
     if after.size:
@@ -243,16 +302,26 @@ def _jtg_j21(t, dynamic, i_peak: int, common: dict) -> ImpactFactor:
     elif before.size:
         i_valley = int(before[-1])
     else:
-        raise InputError("dynamic_m: no vibration valley (local minimum with prominence >= "
-                         f"{VALLEY_PROMINENCE:g} x the peak {f_dmax:.6g} m) around the peak; method 'jtg-j21' "
-                         "needs an oscillating record")
+        raise InputError(
+            "dynamic_m: no vibration valley (local minimum with prominence >= "
+            f"{VALLEY_PROMINENCE:g} x the peak {f_dmax:.6g} m) around the peak; method 'jtg-j21' "
+            "needs an oscillating record"
+        )
     f_dmin = float(dynamic[i_valley])
     center = 0.5 * (f_dmax + f_dmin)
     if not center > 0.0:
-        raise InputError(f"dynamic_m: the amplitude centre (f_dmax + f_dmin)/2 = {center!r} m at the peak must be "
-                         "positive for method 'jtg-j21'")
-    return ImpactFactor(value=f_dmax / center - 1.0, peak_m=f_dmax, peak_time_s=float(t[i_peak]),
-                        valley_m=f_dmin, valley_time_s=float(t[i_valley]), **common)
+        raise InputError(
+            f"dynamic_m: the amplitude centre (f_dmax + f_dmin)/2 = {center!r} m at the peak must be "
+            "positive for method 'jtg-j21'"
+        )
+    return ImpactFactor(
+        value=f_dmax / center - 1.0,
+        peak_m=f_dmax,
+        peak_time_s=float(t[i_peak]),
+        valley_m=f_dmin,
+        valley_time_s=float(t[i_valley]),
+        **common,
+    )
 
 
 def _point_reflection(x: np.ndarray, npad: int) -> np.ndarray:
@@ -264,7 +333,7 @@ def _point_reflection(x: np.ndarray, npad: int) -> np.ndarray:
     while (y.size - x.size) // 2 < npad:
         y = np.concatenate([2.0 * y[0] - y[:0:-1], y, 2.0 * y[-1] - y[-2::-1]])
     offset = (y.size - x.size) // 2
-    return y[offset - npad:offset + x.size + npad]
+    return y[offset - npad : offset + x.size + npad]
 
 
 def _dominant_frequency_hz(x: np.ndarray, fs_hz: float, above_hz: float) -> float:
@@ -295,24 +364,30 @@ def _sinusoid_continuation(x: np.ndarray, npad: int, omega: float) -> np.ndarray
 
 
 def _check_signals(t, dynamic_m, static_m):
-    t, dynamic, static = (validate.history(name, value, min_samples=3)
-                          for name, value in (("t", t), ("dynamic_m", dynamic_m), ("static_m", static_m)))
+    t, dynamic, static = (
+        validate.history(name, value, min_samples=3)
+        for name, value in (("t", t), ("dynamic_m", dynamic_m), ("static_m", static_m))
+    )
     for name, a in (("dynamic_m", dynamic), ("static_m", static)):
         if a.shape != t.shape:
             raise InputError(f"{name}: shape {a.shape}; must match t's shape {t.shape}")
     dt = np.diff(t)
     if not np.all(dt > 0.0):
         i = int(np.flatnonzero(dt <= 0.0)[0])
-        raise InputError(f"t[{i}:{i + 2}] = {t[i:i + 2].tolist()}: t must be strictly increasing")
+        raise InputError(f"t[{i}:{i + 2}] = {t[i : i + 2].tolist()}: t must be strictly increasing")
     step = (t[-1] - t[0]) / (t.size - 1)
     deviation = float(np.max(np.abs(dt - step)))
     if deviation > _UNIFORM_RTOL * step:
-        raise InputError(f"t: time steps vary by up to {deviation:.3g} s around {step:.6g} s; "
-                         f"t must be uniformly sampled (relative tolerance {_UNIFORM_RTOL:g})")
+        raise InputError(
+            f"t: time steps vary by up to {deviation:.3g} s around {step:.6g} s; "
+            f"t must be uniformly sampled (relative tolerance {_UNIFORM_RTOL:g})"
+        )
     static_max = float(static.max())
     if not static_max > 0.0:
-        raise InputError(f"static_m: its maximum is {static_max!r} m; must be positive (downward deflection "
-                         "under the static wheel loads)")
+        raise InputError(
+            f"static_m: its maximum is {static_max!r} m; must be positive (downward deflection "
+            "under the static wheel loads)"
+        )
     return t, dynamic, static, 1.0 / step
 
 
@@ -328,8 +403,10 @@ def _check_cutoff(cutoff_hz, fs_hz: float) -> float:
     except (TypeError, ValueError):
         raise InputError(f"cutoff_hz = {cutoff_hz!r}: must be a frequency in Hz or 'auto'") from None
     if not (math.isfinite(fc) and 0.0 < fc < nyquist):
-        raise InputError(f"cutoff_hz = {cutoff_hz!r}: must be in (0, {nyquist:.6g}) Hz, the Nyquist frequency "
-                         f"of this record (sampled at {fs_hz:.6g} Hz), or 'auto'")
+        raise InputError(
+            f"cutoff_hz = {cutoff_hz!r}: must be in (0, {nyquist:.6g}) Hz, the Nyquist frequency "
+            f"of this record (sampled at {fs_hz:.6g} Hz), or 'auto'"
+        )
     return fc
 
 
@@ -346,13 +423,16 @@ def _auto_range(auto_range_hz, bridge_frequency_hz, fs_hz: float) -> tuple[float
         except (TypeError, ValueError):
             f1 = math.nan
         if not (math.isfinite(f1) and f1 > 0.0):
-            raise InputError(f"bridge_frequency_hz = {bridge_frequency_hz!r}: must be a positive frequency in Hz "
-                             "or None")
+            raise InputError(
+                f"bridge_frequency_hz = {bridge_frequency_hz!r}: must be a positive frequency in Hz or None"
+            )
         hi = min(hi, AUTO_BELOW_BRIDGE_FREQUENCY * f1)
     hi = min(hi, AUTO_BELOW_NYQUIST * 0.5 * fs_hz)
     if not lo < hi:
-        raise InputError(f"auto_range_hz = {auto_range_hz!r}: the scan range ends at {hi:.4g} Hz (bounded by "
-                         f"{AUTO_BELOW_BRIDGE_FREQUENCY:g} x bridge_frequency_hz = {bridge_frequency_hz!r} and "
-                         f"{AUTO_BELOW_NYQUIST:g} x the Nyquist frequency {0.5 * fs_hz:.4g} Hz), at or below its "
-                         f"low end {lo:.4g} Hz")
+        raise InputError(
+            f"auto_range_hz = {auto_range_hz!r}: the scan range ends at {hi:.4g} Hz (bounded by "
+            f"{AUTO_BELOW_BRIDGE_FREQUENCY:g} x bridge_frequency_hz = {bridge_frequency_hz!r} and "
+            f"{AUTO_BELOW_NYQUIST:g} x the Nyquist frequency {0.5 * fs_hz:.4g} Hz), at or below its "
+            f"low end {lo:.4g} Hz"
+        )
     return lo, hi

@@ -4,6 +4,7 @@ from tivbi.roughness import Roughness
 road = Roughness(grade="B", tracks="3d", seed=7)
 road.profile([0.0, 10.0], [0.9, -0.9])   # m; y >= 0 is the left track
 """
+
 from tivbi.roughness.fields import TRACK_MODELS, Roughness, check_seed
 from tivbi.roughness.measured import MeasuredRoughness
 from tivbi.roughness.plot import plot_grades, plot_tracks

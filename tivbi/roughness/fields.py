@@ -6,16 +6,16 @@ n_k = n1 + (k + 1/2) dn, dn = (n2 - n1) / N, a_k = sqrt(2 * integral of Gd over 
 from ``numpy.random.default_rng(seed)``.  Coordinates: x along the road (m), y across
 it (m, positive to the left of a vehicle driving towards +x), r upwards (m).
 """
-from __future__ import annotations
 
-from tivbi import validate
-from tivbi.errors import InputError
+from __future__ import annotations
 
 from dataclasses import dataclass, field
 from numbers import Integral
 
 import numpy as np
 
+from tivbi import validate
+from tivbi.errors import InputError
 from tivbi.roughness.harmonics import HarmonicSum
 from tivbi.roughness.psd import (
     DEFAULT_BAND_CPM,

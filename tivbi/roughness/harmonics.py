@@ -9,13 +9,14 @@ length 2N per coefficient set, then 24 Gaussian-weighted grid values per point.
 The result equals the direct sum to about 1e-11 of the profile's rms (checked in the
 tests); nothing is interpolated from a sampled profile.
 """
-from __future__ import annotations
 
-from tivbi.errors import InputError
+from __future__ import annotations
 
 from dataclasses import dataclass, field
 
 import numpy as np
+
+from tivbi.errors import InputError
 
 _OVERSAMPLING = 2
 _HALF_WIDTH = 12  # grid points each side; ~12 digits at oversampling 2 (Greengard & Lee)
@@ -75,7 +76,7 @@ class HarmonicSum:
         offsets = np.arange(-_HALF_WIDTH + 1, _HALF_WIDTH + 1)
         four_tau = 4.0 * self._tau
         for start in range(0, flat.size, _CHUNK):
-            xc = flat[start:start + _CHUNK]
+            xc = flat[start : start + _CHUNK]
             u = _two_pi_frac(self.dn_cpm * xc)  # the envelope is 2 pi-periodic in u
             m0 = np.floor(u / h).astype(np.int64)
             dist = (u - m0 * h)[:, None] - offsets * h
@@ -83,5 +84,5 @@ class HarmonicSum:
             envelope = np.einsum("ij,ij->i", self._grid[(m0[:, None] + offsets) % m_grid], weights)
             envelope *= h  # trapezoidal rule: 2 pi / m_grid
             phase = _two_pi_frac(self._n_centre_cpm * xc)
-            out[start:start + _CHUNK] = np.cos(phase) * envelope.real - np.sin(phase) * envelope.imag
+            out[start : start + _CHUNK] = np.cos(phase) * envelope.real - np.sin(phase) * envelope.imag
         return out.reshape(x.shape)

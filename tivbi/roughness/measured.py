@@ -1,13 +1,13 @@
 """A measured two-track road profile (CSV columns: x, left, right, all in m)."""
-from __future__ import annotations
 
-from tivbi import validate
-from tivbi.errors import InputError
+from __future__ import annotations
 
 from dataclasses import dataclass, field
 
 import numpy as np
 
+from tivbi import validate
+from tivbi.errors import InputError
 from tivbi.roughness.fields import finite_number, left_track_mask
 
 
@@ -34,7 +34,8 @@ class MeasuredRoughness:
         x, left, right = arrays
         if x.ndim != 1 or x.size < 2 or left.shape != x.shape or right.shape != x.shape:
             raise InputError(
-                f"x_m, left_m, right_m must be 1-D of one length >= 2, got {x.shape}, {left.shape}, {right.shape}")
+                f"x_m, left_m, right_m must be 1-D of one length >= 2, got {x.shape}, {left.shape}, {right.shape}"
+            )
         if not all(np.all(np.isfinite(a)) for a in arrays):
             raise InputError("x_m, left_m and right_m must be finite (no NaN or inf)")
         if np.any(np.diff(x) <= 0.0):
@@ -52,7 +53,7 @@ class MeasuredRoughness:
         object.__setattr__(self, "_integrals", tuple(cumulative))
 
     @classmethod
-    def from_csv(cls, path, field: str = "roughness.profile_csv", **kwargs) -> "MeasuredRoughness":
+    def from_csv(cls, path, field: str = "roughness.profile_csv", **kwargs) -> MeasuredRoughness:
         """Read a CSV file with columns x, left, right (m); one header line is skipped.
 
         A missing, empty or unreadable file, or one that is not such a table, is an
@@ -69,8 +70,10 @@ class MeasuredRoughness:
                 skip = 1
             data = np.loadtxt(path, delimiter=",", skiprows=skip, ndmin=2)
         except (ValueError, UnicodeDecodeError) as exc:
-            raise InputError(f"{where}: not a CSV table of numbers with columns x, left, right (m) and at most "
-                             f"one header line ({exc})") from None
+            raise InputError(
+                f"{where}: not a CSV table of numbers with columns x, left, right (m) and at most "
+                f"one header line ({exc})"
+            ) from None
         except OSError as exc:
             raise InputError(f"{where}: the file cannot be read ({exc.strerror or exc})") from None
         if data.shape[0] == 0:
@@ -87,9 +90,11 @@ class MeasuredRoughness:
         if x.size and (x.min() < lo or x.max() > hi):
             bad = x.min() if x.min() < lo else x.max()
             where = f"{self.source}: " if self.source else ""
-            raise InputError(f"{where}x = {bad} m is outside the measured record [{lo}, {hi}] m (x_m[0] + "
-                             "patch_m/2 to x_m[-1] - patch_m/2); the profile must cover every wheel position, "
-                             "from the approach to the end of the run")
+            raise InputError(
+                f"{where}x = {bad} m is outside the measured record [{lo}, {hi}] m (x_m[0] + "
+                "patch_m/2 to x_m[-1] - patch_m/2); the profile must cover every wheel position, "
+                "from the approach to the end of the run"
+            )
 
     def _integral(self, x: np.ndarray, track: int) -> np.ndarray:
         """Integral of the interpolated track from x_m[0] to x (m^2)."""

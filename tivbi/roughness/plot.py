@@ -1,11 +1,12 @@
 """Roughness figures (matplotlib ``Figure`` objects, no pyplot: Agg when saved)."""
-from __future__ import annotations
 
-from tivbi.errors import InputError
+from __future__ import annotations
 
 from pathlib import Path
 
 import numpy as np
+
+from tivbi.errors import InputError
 
 
 def _new_axes(rows: int, height_in: float):
@@ -41,8 +42,16 @@ def plot_tracks(roughness, x_m=None, *, ax=None, path=None, title: str | None = 
     return fig
 
 
-def plot_grades(grades=("A", "B", "C"), *, tracks: str = "3d", seed: int = 7, length_m: float = 100.0,
-                dx_m: float = 0.05, path=None, **roughness_options):
+def plot_grades(
+    grades=("A", "B", "C"),
+    *,
+    tracks: str = "3d",
+    seed: int = 7,
+    length_m: float = 100.0,
+    dx_m: float = 0.05,
+    path=None,
+    **roughness_options,
+):
     """A figure like the paper's Fig. 3: left/right profiles for each grade, one panel each.
 
     Grade number i (0, 1, ...) uses seed ``seed + i``, so the panels are independent

@@ -3,14 +3,15 @@
 Symbols follow the paper (Chen et al. 2025, Eq. 3): Gd(n) = Gd(n0) (n / n0)^-w with
 spatial frequency n in cycles/m, n0 = 0.1 cycles/m, w = 2, Gd in m^3 (m^2 per cycle/m).
 """
-from __future__ import annotations
 
-from tivbi import validate
-from tivbi.errors import InputError
+from __future__ import annotations
 
 from dataclasses import dataclass
 
 import numpy as np
+
+from tivbi import validate
+from tivbi.errors import InputError
 
 GRADES = "ABCDEFGH"
 """ISO 8608 road classes, best (A) to worst (H)."""
@@ -64,7 +65,7 @@ class RoadPSD:
         object.__setattr__(self, "band_cpm", check_band(self.band_cpm))
 
     @classmethod
-    def from_grade(cls, grade: str, **kwargs) -> "RoadPSD":
+    def from_grade(cls, grade: str, **kwargs) -> RoadPSD:
         """The ISO 8608 class mean: Gd(n0) = 16, 64, 256, ... e-6 m^3 for A, B, C, ..."""
         return cls(grade_gd0_m3(grade), **kwargs)
 
@@ -84,7 +85,7 @@ class RoadPSD:
         w, n0 = self.waviness, self.n0_cpm
         if np.isclose(w, 1.0):
             return self.gd0_m3 * n0 * np.log(hi / lo)
-        return self.gd0_m3 * n0 ** w * (hi ** (1.0 - w) - lo ** (1.0 - w)) / (1.0 - w)
+        return self.gd0_m3 * n0**w * (hi ** (1.0 - w) - lo ** (1.0 - w)) / (1.0 - w)
 
     @property
     def variance_m2(self) -> float:
@@ -122,7 +123,7 @@ class LoheZeheleinCoherence:
             object.__setattr__(self, name, _positive(name, getattr(self, name)))
 
     @classmethod
-    def for_grade(cls, grade: str, waviness: float = 2.0) -> "LoheZeheleinCoherence":
+    def for_grade(cls, grade: str, waviness: float = 2.0) -> LoheZeheleinCoherence:
         """Published parameters for ISO classes A-E (a = 1)."""
         grade_gd0_m3(grade)
         key = grade.upper()
@@ -138,7 +139,7 @@ class LoheZeheleinCoherence:
     def __call__(self, n_cpm, track_m: float) -> np.ndarray:
         """Xi at spatial frequencies ``n_cpm`` (cycles/m) for track width ``track_m`` (m)."""
         omega = 2.0 * np.pi * np.asarray(n_cpm, dtype=float)
-        return (1.0 + (omega * track_m ** self.a / self.omega_p_rad_m) ** self.waviness) ** (-self.p)
+        return (1.0 + (omega * track_m**self.a / self.omega_p_rad_m) ** self.waviness) ** (-self.p)
 
 
 def isotropic_coherence(n_cpm, separation_m: float, waviness: float = 2.0) -> np.ndarray:

@@ -1,4 +1,5 @@
 """Parameter studies: grids of conditions x roughness samples, executors, resumable store."""
+
 from tivbi.study.execute import EXECUTORS, RunStore, condition_rows, run_study
 from tivbi.study.spec import Study, Task, load_study, study_names
 

@@ -14,9 +14,8 @@ thread inside a run, so serial, process and Dask executors give bit-identical
 numbers. When a run fails, no further runs start; those finished are saved and
 the error names the failed run.
 """
-from __future__ import annotations
 
-from tivbi.errors import CorruptFileError, InputError
+from __future__ import annotations
 
 import copy
 import csv
@@ -28,6 +27,7 @@ from pathlib import Path
 import numpy as np
 
 from tivbi import validate
+from tivbi.errors import CorruptFileError, InputError
 from tivbi.pipeline import forget_bridges, run_case, tabulated
 from tivbi.study.spec import Study, Task
 
@@ -45,8 +45,9 @@ def run_task(payload: dict) -> dict:
     from tivbi.case import Case
 
     with threadpool_limits(1):
-        result, summary = run_case(Case.from_dict(payload["case"]), cutoff_hz=payload["cutoff_hz"],
-                                   store=payload.get("bridge_store"))
+        result, summary = run_case(
+            Case.from_dict(payload["case"]), cutoff_hz=payload["cutoff_hz"], store=payload.get("bridge_store")
+        )
     return {
         **{k: payload[k] for k in ("key", "condition", "sample", "settings")},
         "summary": summary,
@@ -78,7 +79,7 @@ class RunStore:
     def lock_path(self) -> Path:
         return self.folder / self.LOCK
 
-    def acquire(self) -> "RunStore":
+    def acquire(self) -> RunStore:
         """Lock the store against a second writer; an InputError naming the lock
         file and the pid of its holder if another process has it."""
         if self._lock_fd is not None:
@@ -109,9 +110,11 @@ class RunStore:
             pid = path.read_text().strip() or "unknown"
         except OSError:
             pid = "unknown"
-        return InputError(f"--out = {str(self.out)!r}: the study folder is in use by another tivbi study "
-                          f"(pid {pid}; lock file {str(path)!r}){hint}; wait for it to finish or give "
-                          "another --out")
+        return InputError(
+            f"--out = {str(self.out)!r}: the study folder is in use by another tivbi study "
+            f"(pid {pid}; lock file {str(path)!r}){hint}; wait for it to finish or give "
+            "another --out"
+        )
 
     def release(self) -> None:
         if self._lock_fd is None:
@@ -127,7 +130,7 @@ class RunStore:
         fcntl.flock(fd, fcntl.LOCK_UN)
         os.close(fd)
 
-    def __enter__(self) -> "RunStore":
+    def __enter__(self) -> RunStore:
         return self.acquire()
 
     def __exit__(self, *exc) -> None:
@@ -145,8 +148,11 @@ class RunStore:
         """Delete temporary files a killed run left behind (the lock holder only:
         another study's temporary files are its runs in progress)."""
         self._need_lock("remove_partial")
-        leftovers = [*self.folder.glob(".*.tmp"), *self.out.glob(".summary.csv.*.tmp"),
-                     *self.out.glob(".study.h5.*.tmp")]
+        leftovers = [
+            *self.folder.glob(".*.tmp"),
+            *self.out.glob(".summary.csv.*.tmp"),
+            *self.out.glob(".study.h5.*.tmp"),
+        ]
         for tmp in leftovers:
             tmp.unlink(missing_ok=True)
 
@@ -204,11 +210,14 @@ class RunStore:
         except FileNotFoundError:
             raise
         except (OSError, KeyError, ValueError, TypeError, RuntimeError) as exc:
-            raise CorruptFileError(f"stored run {str(path)!r} cannot be read (truncated or not a tivbi run "
-                                   f"file: {type(exc).__name__}: {exc})") from None
+            raise CorruptFileError(
+                f"stored run {str(path)!r} cannot be read (truncated or not a tivbi run "
+                f"file: {type(exc).__name__}: {exc})"
+            ) from None
         if record.get("key") != key or not isinstance(record.get("summary"), dict):
-            raise CorruptFileError(f"stored run {str(path)!r} is not the run {key} (its key attribute is "
-                                   f"{record.get('key')!r})")
+            raise CorruptFileError(
+                f"stored run {str(path)!r} is not the run {key} (its key attribute is {record.get('key')!r})"
+            )
         return record
 
 
@@ -217,8 +226,18 @@ def _warn(text: str) -> None:
 
 
 def _payloads(tasks: list[Task], bridge_store: Path) -> list[dict]:
-    return [{"key": t.key, "condition": t.condition, "sample": t.sample, "case": t.case.to_dict(),
-             "cutoff_hz": t.cutoff_hz, "settings": t.settings, "bridge_store": str(bridge_store)} for t in tasks]
+    return [
+        {
+            "key": t.key,
+            "condition": t.condition,
+            "sample": t.sample,
+            "case": t.case.to_dict(),
+            "cutoff_hz": t.cutoff_hz,
+            "settings": t.settings,
+            "bridge_store": str(bridge_store),
+        }
+        for t in tasks
+    ]
 
 
 def _first_per_bridge(payloads: list[dict]) -> list[int]:
@@ -235,6 +254,7 @@ def _first_per_bridge(payloads: list[dict]) -> list[int]:
 
 # Executors yield (payload, record, None) for a finished run and (payload, None, exception) for a failed
 # one. After the first failure they start no further runs, but still yield those already running.
+
 
 def _serial(payloads):
     for p in payloads:
@@ -283,8 +303,9 @@ def _dask(payloads, workers: int, scheduler: str | None):
     if scheduler:
         client = Client(scheduler)
     else:
-        cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
-                               env={"TIVBI_THREADS": "1"}, dashboard_address=None)
+        cluster = LocalCluster(
+            n_workers=workers, threads_per_worker=1, processes=True, env={"TIVBI_THREADS": "1"}, dashboard_address=None
+        )
         client = Client(cluster)
     try:
         futures = {}
@@ -316,14 +337,17 @@ def check_study_folder(out, field: str = "--out") -> Path:
     empty or a study folder already (it holds runs/, summary.csv or study.h5)."""
     out = validate.writable_folder(field, out)
     if out.is_dir() and any(out.iterdir()) and not any((out / m).exists() for m in STUDY_MARKERS):
-        raise InputError(f"{field} = {str(out)!r} is a folder that is not empty and not a tivbi study folder "
-                         f"(it has none of {', '.join(STUDY_MARKERS)}); give a new or empty folder, or an "
-                         "earlier study's folder to resume it")
+        raise InputError(
+            f"{field} = {str(out)!r} is a folder that is not empty and not a tivbi study folder "
+            f"(it has none of {', '.join(STUDY_MARKERS)}); give a new or empty folder, or an "
+            "earlier study's folder to resume it"
+        )
     return out
 
 
-def run_study(study: Study, out, executor: str = "serial", workers: int = 2, scheduler: str | None = None,
-              progress: bool = True) -> Path:
+def run_study(
+    study: Study, out, executor: str = "serial", workers: int = 2, scheduler: str | None = None, progress: bool = True
+) -> Path:
     """Run (or finish) ``study`` into folder ``out``; returns the summary.csv path."""
     validate.choice("executor", executor, EXECUTORS)
     if isinstance(workers, bool) or not isinstance(workers, int) or workers < 1:
@@ -339,8 +363,10 @@ def run_study(study: Study, out, executor: str = "serial", workers: int = 2, sch
         else:  # one run per bridge first, here: its modes and flexibilities are then shared through the store
             first = set(_first_per_bridge(payloads))
             rest = [p for i, p in enumerate(payloads) if i not in first]
-            stages = [lambda: _serial([payloads[i] for i in sorted(first)]),
-                      lambda: _processes(rest, workers) if executor == "processes" else _dask(rest, workers, scheduler)]
+            stages = [
+                lambda: _serial([payloads[i] for i in sorted(first)]),
+                lambda: _processes(rest, workers) if executor == "processes" else _dask(rest, workers, scheduler),
+            ]
         bar = None
         if progress:
             from tqdm import tqdm
@@ -371,10 +397,14 @@ def _raise_failure(study: Study, store: RunStore, tasks, payload: dict, exc: Exc
     cond = study.condition_list()[payload["condition"]]
     label = ", ".join(f"{k} = {v!r}" for k, v in cond.items()) or "the base case"
     saved = sum(store.has(t.key) for t in tasks)
-    where = (f"study {study.name}: run {payload['key']} (condition {payload['condition']}: {label}; sample "
-             f"{payload['sample']}, roughness.seed = {payload['case']['roughness']['seed']}) failed")
-    after = (f"{saved} of {len(tasks)} runs are saved in {str(store.folder)!r}"
-             f"{f'; {n_failed} runs failed' if n_failed > 1 else ''}; run the study again to resume")
+    where = (
+        f"study {study.name}: run {payload['key']} (condition {payload['condition']}: {label}; sample "
+        f"{payload['sample']}, roughness.seed = {payload['case']['roughness']['seed']}) failed"
+    )
+    after = (
+        f"{saved} of {len(tasks)} runs are saved in {str(store.folder)!r}"
+        f"{f'; {n_failed} runs failed' if n_failed > 1 else ''}; run the study again to resume"
+    )
     if isinstance(exc, InputError):
         try:  # the same kind of error (and its attributes), with the run named
             new = copy.copy(exc)
@@ -400,11 +430,18 @@ def condition_rows(study: Study, store: RunStore) -> list[dict]:
         table = [tabulated(r) for r in runs]
         for name in table[0]:
             v = np.array([t[name] for t in table])
-            row.update({f"{name}_mean": v.mean(), f"{name}_max": v.max(), f"{name}_min": v.min(),
-                        f"{name}_std": v.std(ddof=1) if len(v) > 1 else 0.0})
+            row.update(
+                {
+                    f"{name}_mean": v.mean(),
+                    f"{name}_max": v.max(),
+                    f"{name}_min": v.min(),
+                    f"{name}_std": v.std(ddof=1) if len(v) > 1 else 0.0,
+                }
+            )
         for method in ("definition", "jtg-j21"):
-            row[f"impact_factor_{method.replace('-', '_')}_mean"] = float(np.mean(
-                [r["impact_factors"][method] for r in runs]))
+            row[f"impact_factor_{method.replace('-', '_')}_mean"] = float(
+                np.mean([r["impact_factors"][method] for r in runs])
+            )
         row["max_static_deflection_m"] = float(np.mean([r["max_static_deflection_m"] for r in runs]))
         rows.append(row)
     return rows
@@ -423,18 +460,28 @@ def write_outputs(study: Study, store: RunStore, out: Path) -> Path:
             writer = csv.DictWriter(f, fieldnames=list(rows[0]))
             writer.writeheader()
             for row in rows:
-                writer.writerow({k: (repr(float(v)) if isinstance(v, (float, np.floating)) else v)
-                                 for k, v in row.items()})
+                writer.writerow(
+                    {k: (repr(float(v)) if isinstance(v, (float, np.floating)) else v) for k, v in row.items()}
+                )
     with atomic_path(out / "study.h5") as tmp:
         with h5py.File(tmp, "w") as f:
-            f.attrs["study"] = json.dumps({"name": study.name, "grid": study.grid, "samples": study.samples,
-                                           "seed0": study.seed0, "cutoff_hz": study.cutoff_hz,
-                                           "base": study.base.to_dict()})
+            f.attrs["study"] = json.dumps(
+                {
+                    "name": study.name,
+                    "grid": study.grid,
+                    "samples": study.samples,
+                    "seed0": study.seed0,
+                    "cutoff_hz": study.cutoff_hz,
+                    "base": study.base.to_dict(),
+                }
+            )
             f.attrs["versions"] = json.dumps(versions())
             runs = f.create_group("runs")
             for t in study.tasks():
                 rec = store.load(t.key)
-                write_histories(runs.create_group(t.key), {k: rec[k] for k in RunStore.ARRAYS},
-                                {k: rec[k] for k in ("condition", "sample", "summary", "case", "settings")
-                                 if k in rec})
+                write_histories(
+                    runs.create_group(t.key),
+                    {k: rec[k] for k in RunStore.ARRAYS},
+                    {k: rec[k] for k in ("condition", "sample", "summary", "case", "settings") if k in rec},
+                )
     return csv_path

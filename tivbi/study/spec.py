@@ -1,8 +1,7 @@
 """A parameter study: a base case, a grid of conditions (any case field) and a
 number of roughness samples (seeds) per condition."""
-from __future__ import annotations
 
-from tivbi.errors import InputError
+from __future__ import annotations
 
 import dataclasses
 import hashlib
@@ -14,8 +13,8 @@ from importlib import resources
 from pathlib import Path
 
 from tivbi import validate
-from tivbi.case import Case
-from tivbi.case import read_toml
+from tivbi.case import Case, read_toml
+from tivbi.errors import InputError
 
 
 def run_settings(cutoff_hz: float) -> dict:
@@ -25,8 +24,12 @@ def run_settings(cutoff_hz: float) -> dict:
     from tivbi import __version__
     from tivbi.fem.solvers import default_backend
 
-    return {"cutoff_hz": float(cutoff_hz), "tivbi": __version__, "solver": default_backend(),
-            "arch": os.environ.get("TIVBI_ARCH", "cpu").strip().lower() or "cpu"}
+    return {
+        "cutoff_hz": float(cutoff_hz),
+        "tivbi": __version__,
+        "solver": default_backend(),
+        "arch": os.environ.get("TIVBI_ARCH", "cpu").strip().lower() or "cpu",
+    }
 
 
 def run_key(case: Case, cutoff_hz: float) -> str:
@@ -82,10 +85,10 @@ class Study:
         validate.safe_name(at("study.name"), self.name)
         if not isinstance(self.samples, int) or isinstance(self.samples, bool) or self.samples < 1:
             raise InputError(f"{at('study.samples')} = {self.samples!r}: must be an integer >= 1")
-        object.__setattr__(self, "seed0", validate.number("study.seed0", self.seed0, minimum=0, integer=True,
-                                                          origin=o))
-        object.__setattr__(self, "cutoff_hz", validate.number("study.cutoff_hz", self.cutoff_hz, minimum=0.0,
-                                                              strict=True, origin=o))
+        object.__setattr__(self, "seed0", validate.number("study.seed0", self.seed0, minimum=0, integer=True, origin=o))
+        object.__setattr__(
+            self, "cutoff_hz", validate.number("study.cutoff_hz", self.cutoff_hz, minimum=0.0, strict=True, origin=o)
+        )
         if not isinstance(self.grid, dict):
             raise InputError(f"{at('study.grid')} = {self.grid!r}: must be a table of field = [values]")
         for key, values in self.grid.items():
@@ -117,12 +120,11 @@ class Study:
         out = []
         for i, cond in enumerate(self.condition_list()):
             for s in range(self.samples):
-                out.append(Task(i, s, self.base.replace({**cond, "roughness.seed": self.seed0 + s}),
-                                self.cutoff_hz))
+                out.append(Task(i, s, self.base.replace({**cond, "roughness.seed": self.seed0 + s}), self.cutoff_hz))
         return out
 
     @classmethod
-    def from_dict(cls, data: dict, origin: str = "study") -> "Study":
+    def from_dict(cls, data: dict, origin: str = "study") -> Study:
         allowed = {"name", "base", "case", "grid", "conditions", "samples", "seed0", "cutoff_hz"}
         unknown = sorted(set(data) - allowed)
         if unknown:
@@ -143,8 +145,7 @@ class Study:
         grid = data.get("grid", {})
         conditions = data.get("conditions", ())
         if not isinstance(conditions, (list, tuple)):
-            raise InputError(f"{origin}: conditions = {conditions!r}: must be a list of tables "
-                             "([[conditions]])")
+            raise InputError(f"{origin}: conditions = {conditions!r}: must be a list of tables ([[conditions]])")
         return cls(
             name=data.get("name", Path(origin).stem),
             base=base,
@@ -157,7 +158,7 @@ class Study:
         )
 
     @classmethod
-    def from_toml(cls, path) -> "Study":
+    def from_toml(cls, path) -> Study:
         return cls.from_dict(read_toml(path, "study"), origin=str(path))
 
 

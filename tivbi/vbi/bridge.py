@@ -1,4 +1,5 @@
 """A bridge ready for vehicles: its model, deck surface and support lines."""
+
 from __future__ import annotations
 
 from dataclasses import dataclass, field

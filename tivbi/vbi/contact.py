@@ -4,6 +4,7 @@ the road are there, and the vehicles' matrices stacked into one system.
 Everything the integrators need per step is computed here once, vectorised over
 steps and wheels; the time loops then only index arrays.
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass

@@ -10,14 +10,14 @@ dw/dx; a tyre force F (downward) goes onto the same DOFs as -F weight_k
 * shells: bilinear N_a of the 4 nodes' uz;
 * beams along x: cubic Hermite on (uz, ry) of the 2 nodes (ry = -dw/dx).
 """
-from __future__ import annotations
 
-from tivbi.errors import InputError
+from __future__ import annotations
 
 from dataclasses import dataclass
 
 import numpy as np
 
+from tivbi.errors import InputError
 from tivbi.fem import Model
 
 DECK_TAGS = ("top", "deck")
@@ -59,9 +59,7 @@ class DeckSurface:
             self._x0 = x[order].min(axis=1)
             self._x1 = x[order].max(axis=1)
         else:
-            raise InputError(
-                "deck: the model has no shells tagged 'top' or 'deck' and no beams; tag the deck elements"
-            )
+            raise InputError("deck: the model has no shells tagged 'top' or 'deck' and no beams; tag the deck elements")
         xy = model.nodes[self.connectivity][:, :, :2].reshape(-1, 2)
         self.x_range_m = (float(xy[:, 0].min()), float(xy[:, 0].max()))
         self.y_range_m = (float(xy[:, 1].min()), float(xy[:, 1].max()))
@@ -155,7 +153,9 @@ class DeckSurface:
             weights[on] = nw * sign
             slopes[on] = dnw * sign
         return DeckPoints(
-            dofs.reshape(shape + (4,)), weights.reshape(shape + (4,)), slopes.reshape(shape + (4,)),
+            dofs.reshape(shape + (4,)),
+            weights.reshape(shape + (4,)),
+            slopes.reshape(shape + (4,)),
             on.reshape(shape),
         )
 

@@ -7,6 +7,7 @@ computed once by multi-RHS solves that keep just the rows at S (memory
 O(factor + |S|^2)). Each step then needs two solves: the bridge's own motion
 x0 = Kh^-1 r_b and its response Kh^-1 B P to the tyre forces P.
 """
+
 from __future__ import annotations
 
 import numpy as np
@@ -22,8 +23,15 @@ class ImplicitBridge:
     """A :class:`tivbi.vbi.newmark.NewmarkBridge` on every free DOF of ``system``;
     Rayleigh damping C = alpha M + beta K (alpha 1/s, beta s)."""
 
-    def __init__(self, system: FreeSystem, dt_s: float, wheels: DeckPoints, outputs: LinearRows,
-                 rayleigh=(0.0, 0.0), lumped: bool = False):
+    def __init__(
+        self,
+        system: FreeSystem,
+        dt_s: float,
+        wheels: DeckPoints,
+        outputs: LinearRows,
+        rayleigh=(0.0, 0.0),
+        lumped: bool = False,
+    ):
         index = system.index
         self._system = system
         K, M = system.stiffness, system.mass(lumped)

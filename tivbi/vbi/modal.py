@@ -10,6 +10,7 @@ deck DOFs the wheels and outputs touch, the deck moves by an extra -R P under th
 tyre forces P. R comes from one multi-RHS solve with the stiffness factorisation
 and is kept by the model's FreeSystem per DOF set.
 """
+
 from __future__ import annotations
 
 import numpy as np
@@ -18,6 +19,7 @@ from tivbi.fem import FreeSystem
 from tivbi.fem.stress import LinearRows
 from tivbi.vbi.deck import DeckPoints
 from tivbi.vbi.newmark import Coupling, coefficients
+
 
 def _values(shapes_flat: np.ndarray, points: DeckPoints, which: str) -> np.ndarray:
     """Interpolated mode values at points: (..., modes)."""
@@ -44,8 +46,16 @@ class ModalBridge:
     frequencies_hz (m,), shapes (m, n, 6) mass-normalised, damping ratios (m,);
     ``system`` given: static correction of the truncated modes (see module doc)."""
 
-    def __init__(self, frequencies_hz, shapes, damping_ratio, dt_s: float, wheels: DeckPoints,
-                 outputs: LinearRows, system: FreeSystem | None = None):
+    def __init__(
+        self,
+        frequencies_hz,
+        shapes,
+        damping_ratio,
+        dt_s: float,
+        wheels: DeckPoints,
+        outputs: LinearRows,
+        system: FreeSystem | None = None,
+    ):
         flat = np.asarray(shapes).reshape(len(frequencies_hz), -1)
         self.omega = 2.0 * np.pi * np.asarray(frequencies_hz, dtype=float)
         self.zeta = np.broadcast_to(np.asarray(damping_ratio, dtype=float), self.omega.shape)
@@ -61,8 +71,7 @@ class ModalBridge:
         self._system = system
         self._r = None
         if system is not None:
-            dofs, inverse = np.unique(np.concatenate([wheels.dofs.ravel(), outputs.dofs.ravel()]),
-                                      return_inverse=True)
+            dofs, inverse = np.unique(np.concatenate([wheels.dofs.ravel(), outputs.dofs.ravel()]), return_inverse=True)
             self._r = residual_flexibility(system, frequencies_hz, shapes, dofs)
             self._wloc = inverse[: wheels.dofs.size].reshape(wheels.dofs.shape)
             self._oloc = inverse[wheels.dofs.size :].reshape(outputs.dofs.shape)
@@ -120,5 +129,6 @@ class ModalBridge:
         np.add.at(f, self._wheels.dofs[step].ravel(), -(self._wheels.weights[step] * forces[:, None]).ravel())
         flat = self._shapes.reshape(len(self.omega), -1)
         residual = self._system.expand(self._system.solve(f[self._system.free])) - np.tensordot(
-            (flat @ f) / self.omega**2, self._shapes, axes=1)
+            (flat @ f) / self.omega**2, self._shapes, axes=1
+        )
         return u + residual

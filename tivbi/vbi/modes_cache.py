@@ -1,11 +1,12 @@
 """Bridge modes below a cut-off frequency, and Rayleigh damping from the modes."""
-from __future__ import annotations
 
-from tivbi.errors import InputError
+from __future__ import annotations
 
 import numpy as np
 
+from tivbi.errors import InputError
 from tivbi.fem import Model
+
 
 def modes_below(model: Model, cutoff_hz: float, n_modes: int | None = None, lumped: bool = False):
     """(frequencies_hz, shapes (m, n, 6)): every mode below ``cutoff_hz`` (at least 2),

@@ -13,6 +13,7 @@ from the six global components after the run.
   the shear a web carries between its longitudinal and its vertical direction;
 * N: the axial force of a truss (tendon) or beam, tension positive.
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass
@@ -60,8 +61,10 @@ def _candidates(model: Model, spec: StressCase, where: str):
     if not out:
         parts = sorted({t for _, es in sets for t in es.tags})
         what = "trusses or beams (component N)" if spec.component == "N" else "shells"
-        raise InputError(f"{where}.part = {spec.part!r}: the bridge has no {what} with that tag; "
-                         f"accepted: {', '.join(parts) or 'none'}")
+        raise InputError(
+            f"{where}.part = {spec.part!r}: the bridge has no {what} with that tag; "
+            f"accepted: {', '.join(parts) or 'none'}"
+        )
     return out
 
 
@@ -94,8 +97,10 @@ def _web_directions(frame: np.ndarray, where: str) -> tuple[np.ndarray, np.ndarr
     normal = frame[2]
     a1 = np.cross(normal, [0.0, 0.0, 1.0])
     if np.linalg.norm(a1) < 1e-6:
-        raise InputError(f"{where}.component = 'tau_web': the element is horizontal (a slab); tau_web is the "
-                         "in-plane shear of an inclined or vertical shell (a web)")
+        raise InputError(
+            f"{where}.component = 'tau_web': the element is horizontal (a slab); tau_web is the "
+            "in-plane shear of an inclined or vertical shell (a web)"
+        )
     a1 /= np.linalg.norm(a1)
     a1 *= np.sign(a1[0]) or 1.0
     a2 = np.cross(normal, a1)
@@ -118,13 +123,16 @@ def monitor_rows(model: Model, specs) -> tuple[list[Monitor], LinearRows]:
                 rows = LinearRows(np.concatenate([r.dofs for r in parts]), np.concatenate([r.weights for r in parts]))
             else:
                 a1, a2 = _web_directions(shell_frames(model)[element], where)
-                w = sum((a1[a] * a2[b] + (a1[b] * a2[a] if a != b else 0.0)) * r.weights
-                        for (a, b), r in zip((_PAIRS[c] for c in GLOBAL), parts))
+                w = sum(
+                    (a1[a] * a2[b] + (a1[b] * a2[a] if a != b else 0.0)) * r.weights
+                    for (a, b), r in zip((_PAIRS[c] for c in GLOBAL), parts)
+                )
                 rows = LinearRows(parts[0].dofs, w)
         else:
             rows = model.stress_rows([element], spec.surface, spec.component)
-        monitors.append(Monitor(spec, kind, element, tuple(float(c) for c in centre),
-                                slice(start, start + len(rows.dofs))))
+        monitors.append(
+            Monitor(spec, kind, element, tuple(float(c) for c in centre), slice(start, start + len(rows.dofs)))
+        )
         start += len(rows.dofs)
         dofs.append(rows.dofs)
         weights.append(rows.weights)
@@ -140,8 +148,9 @@ def monitor_values(monitors: list[Monitor], row_values: np.ndarray) -> np.ndarra
         v = row_values[..., mon.rows]
         if mon.case.component == "von_mises":
             sxx, syy, szz, sxy, sxz, syz = np.moveaxis(v, -1, 0)
-            out[..., j] = np.sqrt(0.5 * ((sxx - syy) ** 2 + (syy - szz) ** 2 + (szz - sxx) ** 2)
-                                  + 3.0 * (sxy**2 + sxz**2 + syz**2))
+            out[..., j] = np.sqrt(
+                0.5 * ((sxx - syy) ** 2 + (syy - szz) ** 2 + (szz - sxx) ** 2) + 3.0 * (sxy**2 + sxz**2 + syz**2)
+            )
         else:
             out[..., j] = v[..., 0]
     return out

@@ -17,10 +17,12 @@ s = B^T x0 - G P and the bridge as u = x0 - Kh^-1 B P, where G = B^T Kh^-1 B + R
 (:class:`Coupling`; R the static flexibility a modal basis leaves out).
 A bridge solver implements :class:`NewmarkBridge`.
 """
+
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Callable, Protocol
+from typing import Protocol
 
 import numpy as np
 
@@ -78,9 +80,14 @@ class Histories:
 
     @classmethod
     def zeros(cls, n_steps: int, n_outputs: int, n_vehicle: int, n_wheels: int) -> Histories:
-        return cls(np.zeros((n_steps + 1, n_outputs)), np.zeros((n_steps + 1, n_outputs)),
-                   np.zeros((n_steps + 1, n_vehicle)), np.zeros((n_steps + 1, n_vehicle)),
-                   np.zeros((n_steps + 1, n_wheels)), np.ones((n_steps + 1, n_wheels), dtype=bool))
+        return cls(
+            np.zeros((n_steps + 1, n_outputs)),
+            np.zeros((n_steps + 1, n_outputs)),
+            np.zeros((n_steps + 1, n_vehicle)),
+            np.zeros((n_steps + 1, n_vehicle)),
+            np.zeros((n_steps + 1, n_wheels)),
+            np.ones((n_steps + 1, n_wheels), dtype=bool),
+        )
 
 
 class NewmarkBridge(Protocol):
@@ -118,8 +125,12 @@ class NewmarkBridge(Protocol):
         ``forces`` (W,) at ``step`` (the modal method adds its static correction)."""
 
 
-def integrate(bridge: NewmarkBridge, contact: ContactHistory, separation: bool = False,
-              on_step: Callable[[int, np.ndarray], None] | None = None) -> Histories:
+def integrate(
+    bridge: NewmarkBridge,
+    contact: ContactHistory,
+    separation: bool = False,
+    on_step: Callable[[int, np.ndarray], None] | None = None,
+) -> Histories:
     """Advance bridge + vehicles over the contact history; ``separation`` lets wheels
     lift off. ``on_step(n, u)`` is called after every step n with the bridge state u
     (``bridge.full_field(u)`` gives its node displacements)."""

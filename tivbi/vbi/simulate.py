@@ -5,6 +5,7 @@ traffic + roughness -> contact history -> integrator (modal | implicit |
 explicit) -> Result. Everything the case asks for is checked, and the memory the
 histories need is estimated, before the time loop starts.
 """
+
 from __future__ import annotations
 
 import time
@@ -97,8 +98,10 @@ class Result:
     def lift_offs(self) -> list:
         lost = self.in_contact[:-1] & ~self.in_contact[1:]
         steps, wheels = np.nonzero(lost)
-        return [(float(self.t_s[j + 1]), int(w), float(self.wheel_x_m[j + 1, w]), float(self.wheel_y_m[w]))
-                for j, w in zip(steps, wheels)]
+        return [
+            (float(self.t_s[j + 1]), int(w), float(self.wheel_x_m[j + 1, w]), float(self.wheel_y_m[w]))
+            for j, w in zip(steps, wheels)
+        ]
 
 
 def traffic_of(case: Case, deck_x_m: tuple[float, float]) -> Traffic:
@@ -170,12 +173,21 @@ def _roads(case: Case, traffic: Traffic):
         ys = r.vehicle.wheel_y_m
         track = float(ys.max() - ys.min()) or 1.8
         if rc.profile_csv is not None:
-            roads.append(MeasuredRoughness.from_csv(rc.profile_csv, track_m=track, lane_center_m=r.lane_y_m,
-                                                    patch_m=rc.patch_m))
+            roads.append(
+                MeasuredRoughness.from_csv(rc.profile_csv, track_m=track, lane_center_m=r.lane_y_m, patch_m=rc.patch_m)
+            )
             continue
-        roads.append(Roughness(grade=rc.grade, tracks=rc.tracks, seed=rc.seed + 1000 * i,
-                               n_harmonics=rc.n_harmonics, track_m=track, lane_center_m=r.lane_y_m,
-                               patch_m=rc.patch_m))
+        roads.append(
+            Roughness(
+                grade=rc.grade,
+                tracks=rc.tracks,
+                seed=rc.seed + 1000 * i,
+                n_harmonics=rc.n_harmonics,
+                track_m=track,
+                lane_center_m=r.lane_y_m,
+                patch_m=rc.patch_m,
+            )
+        )
     return roads
 
 
@@ -233,9 +245,11 @@ def time_grid(case: Case, bridge: DeckBridge, method: str | None = None) -> np.n
             f"step(s) of {dt:.3g} s; accepted: speeds (or a dt_s) that give at least {MIN_STEPS} steps"
         )
     n_wheels = sum(len(r.vehicle.wheel_x_m) for r in traffic.runs)
-    check_memory(f"case {case.name!r}: {n_steps} steps of {dt:.3g} s",
-                 estimate_bytes(case, bridge, n_steps, n_wheels),
-                 "raise analysis.dt_s or the speed, or raise output.snapshot_every")
+    check_memory(
+        f"case {case.name!r}: {n_steps} steps of {dt:.3g} s",
+        estimate_bytes(case, bridge, n_steps, n_wheels),
+        "raise analysis.dt_s or the speed, or raise output.snapshot_every",
+    )
     return dt * np.arange(n_steps + 1)
 
 
@@ -285,8 +299,9 @@ def simulate(case: Case, bridge: DeckBridge, method: str | None = None) -> Resul
     outputs = _stack(_deck_rows(deck_points, monitor_probes.dofs.shape[1]), monitor_probes)
     n_points = len(points)
     if an.separation and method == "explicit":
-        raise InputError("analysis.separation = true: wheel lift-off is available with the modal and implicit "
-                         "methods, not explicit")
+        raise InputError(
+            "analysis.separation = true: wheel lift-off is available with the modal and implicit methods, not explicit"
+        )
     t = time_grid(case, bridge, method)
     dt, n_steps = float(t[1] - t[0]), len(t) - 1
     contact = contact_history(deck, traffic, _roads(case, traffic), t)
@@ -304,8 +319,15 @@ def simulate(case: Case, bridge: DeckBridge, method: str | None = None) -> Resul
     freqs, shapes = modes_below(model, cutoff, an.n_modes, lumped)
     rayleigh = rayleigh_coefficients(an.damping_ratio, freqs)
     if method == "modal":
-        solver = ModalBridge(freqs, shapes, _modal_damping(rayleigh, freqs), dt, contact.points, outputs,
-                             system if an.static_correction else None)
+        solver = ModalBridge(
+            freqs,
+            shapes,
+            _modal_damping(rayleigh, freqs),
+            dt,
+            contact.points,
+            outputs,
+            system if an.static_correction else None,
+        )
     elif method == "implicit":
         solver = ImplicitBridge(system, dt, contact.points, outputs, rayleigh, lumped)
     else:
@@ -326,19 +348,37 @@ def simulate(case: Case, bridge: DeckBridge, method: str | None = None) -> Resul
     with progress.phase(f"static influence surfaces of {len(outputs.weights)} output row(s)"):
         static = _static_history(system, outputs, contact)
     return Result(
-        case=case, method=method, t_s=t, deflection_m=-hist.deck_m[:, :n_points],
+        case=case,
+        method=method,
+        t_s=t,
+        deflection_m=-hist.deck_m[:, :n_points],
         static_deflection_m=-static[:, :n_points],
-        points_m=points, contact_forces_n=hist.force_n, vehicle_dofs=hist.vehicle_dofs,
-        wheel_x_m=contact.wheel_x_m, wheel_y_m=contact.wheel_y_m, in_contact=hist.in_contact,
-        frequencies_hz=freqs, deck_acceleration_m_s2=-hist.deck_acceleration_m_s2[:, :n_points],
+        points_m=points,
+        contact_forces_n=hist.force_n,
+        vehicle_dofs=hist.vehicle_dofs,
+        wheel_x_m=contact.wheel_x_m,
+        wheel_y_m=contact.wheel_y_m,
+        in_contact=hist.in_contact,
+        frequencies_hz=freqs,
+        deck_acceleration_m_s2=-hist.deck_acceleration_m_s2[:, :n_points],
         vehicle_accelerations=hist.vehicle_accelerations,
         stresses=monitor_values(monitors, hist.deck_m[:, n_points:]),
-        static_stresses=monitor_values(monitors, static[:, n_points:]), monitors=tuple(monitors),
-        support_x_m=tuple(bridge.support_x_m), snapshots=snapshots,
-        info=dict(dt_s=dt, n_steps=n_steps, n_modes=len(freqs), cutoff_hz=cutoff, n_dof=6 * model.n_nodes,
-                  n_free_dof=system.n, wall_s=time.perf_counter() - clock, solver=system.backend,
-                  vehicle_dofs=[r.vehicle.n_dof for r in traffic.runs],
-                  tivbi_version=__version__),
+        static_stresses=monitor_values(monitors, static[:, n_points:]),
+        monitors=tuple(monitors),
+        support_x_m=tuple(bridge.support_x_m),
+        snapshots=snapshots,
+        info=dict(
+            dt_s=dt,
+            n_steps=n_steps,
+            n_modes=len(freqs),
+            cutoff_hz=cutoff,
+            n_dof=6 * model.n_nodes,
+            n_free_dof=system.n,
+            wall_s=time.perf_counter() - clock,
+            solver=system.backend,
+            vehicle_dofs=[r.vehicle.n_dof for r in traffic.runs],
+            tivbi_version=__version__,
+        ),
     )
 
 

@@ -6,14 +6,14 @@ are at several x, body roll phi (rad, left side up: a point at y rises by y phi)
 they are at several y, then one heave (m) per unsprung mass, axle by axle.  The
 matrices describe the vehicle on a rigid road: they include the tyres.
 """
-from __future__ import annotations
 
-from tivbi.errors import InputError
+from __future__ import annotations
 
 from dataclasses import dataclass, field
 
 import numpy as np
 
+from tivbi.errors import InputError
 from tivbi.vehicles.spec import VehicleSpec
 
 GRAVITY_M_S2 = 9.81
@@ -88,7 +88,7 @@ class Vehicle:
         L = np.zeros((len(wheels), n))
         unsprung = np.full(len(wheels), -1)
         next_dof = n_body
-        for i, (a, axle, y) in enumerate(wheels):
+        for i, (_, axle, y) in enumerate(wheels):
             body_point = np.zeros(n)  # vertical displacement of the body above the wheel
             body_point[0] = 1.0
             if "pitch_rad" in names:
@@ -118,6 +118,7 @@ class Vehicle:
         gravity[vertical] = -GRAVITY_M_S2 * mass[vertical]
         q_static = np.linalg.solve(K, gravity)
         loads = -kt * (L @ q_static)
+
         def set_(name, value):
             if isinstance(value, np.ndarray):
                 value.flags.writeable = False  # frozen: the matrices cannot be edited in place
@@ -167,8 +168,11 @@ class Vehicle:
             phi = shapes[:, j]
             energy = np.diag(self.M) * phi * phi
             energy /= energy.sum()
-            fractions = {label: float(energy[self.dof_names.index(name)])
-                         for name, label in body_names.items() if name in self.dof_names}
+            fractions = {
+                label: float(energy[self.dof_names.index(name)])
+                for name, label in body_names.items()
+                if name in self.dof_names
+            }
             for a in range(len(self.spec.axles)):
                 dofs = self.unsprung_dof[(self.wheel_axle == a) & (self.unsprung_dof >= 0)]
                 if dofs.size:
@@ -180,8 +184,9 @@ class Vehicle:
                 description = f"body {kind}"
             else:
                 kind, description = self._axle_motion(phi, fractions)
-            modes.append(VehicleMode(float(np.sqrt(max(omega2[j], 0.0)) / (2 * np.pi)), kind, description,
-                                     phi, fractions))
+            modes.append(
+                VehicleMode(float(np.sqrt(max(omega2[j], 0.0)) / (2 * np.pi)), kind, description, phi, fractions)
+            )
         return tuple(modes)
 
     def _axle_motion(self, phi: np.ndarray, fractions: dict) -> tuple[str, str]:

@@ -1,11 +1,11 @@
 """Vehicle presets: TOML files shipped in tivbi/presets/vehicles/, loadable by name."""
-from __future__ import annotations
 
-from tivbi.errors import InputError
+from __future__ import annotations
 
 from importlib import resources
 from pathlib import Path
 
+from tivbi.errors import InputError
 from tivbi.vehicles.model import Vehicle
 from tivbi.vehicles.spec import VehicleSpec
 

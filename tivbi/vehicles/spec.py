@@ -3,15 +3,16 @@
 Vehicle frame: x forward from the body's centre of mass (m), y to the left (m),
 z up.  Every per-wheel value is given per axle and applies to each wheel of it.
 """
-from __future__ import annotations
 
-from tivbi import validate
-from tivbi.errors import InputError
+from __future__ import annotations
 
 from dataclasses import dataclass, fields
 from pathlib import Path
 
 import numpy as np
+
+from tivbi import validate
+from tivbi.errors import InputError
 
 
 def _number(where: str, name: str, value, *, minimum: float = 0.0, strict: bool = False) -> float:
@@ -35,7 +36,7 @@ class AxleSpec:
     suspension_stiffness_n_per_m: float | None = None
     suspension_damping_n_s_per_m: float = 0.0
 
-    def validated(self, index: int) -> "AxleSpec":
+    def validated(self, index: int) -> AxleSpec:
         where = f"axles[{index}]."
         try:
             y = tuple(float(v) for v in np.atleast_1d(np.asarray(self.wheel_y_m, dtype=float)))
@@ -52,7 +53,8 @@ class AxleSpec:
         elif ks is not None or self.suspension_damping_n_s_per_m:
             raise InputError(
                 f"{where}suspension_* given with unsprung_mass_kg=0: without an unsprung mass the tyre "
-                "spring/damper joins the body to the road; give tyre_* only")
+                "spring/damper joins the body to the road; give tyre_* only"
+            )
         return AxleSpec(
             x_m=_number(where, "x_m", self.x_m, minimum=-np.inf),
             wheel_y_m=y,
@@ -61,7 +63,8 @@ class AxleSpec:
             tyre_damping_n_s_per_m=_number(where, "tyre_damping_n_s_per_m", self.tyre_damping_n_s_per_m),
             suspension_stiffness_n_per_m=ks,
             suspension_damping_n_s_per_m=_number(
-                where, "suspension_damping_n_s_per_m", self.suspension_damping_n_s_per_m),
+                where, "suspension_damping_n_s_per_m", self.suspension_damping_n_s_per_m
+            ),
         )
 
 
@@ -103,12 +106,13 @@ class VehicleSpec:
             if not needed and value is not None:
                 raise InputError(
                     f"{attr}={value!r} given but every wheel is at {axis}={next(iter(coords))} m: "
-                    "that rotation would have no stiffness; leave it out")
+                    "that rotation would have no stiffness; leave it out"
+                )
             if value is not None:
                 object.__setattr__(self, attr, _number("", attr, value, strict=True))
 
     @classmethod
-    def from_dict(cls, data: dict, origin: str = "vehicle spec") -> "VehicleSpec":
+    def from_dict(cls, data: dict, origin: str = "vehicle spec") -> VehicleSpec:
         """Build from the TOML layout: name, description, source, [body], [[axles]]."""
         top = {"name", "description", "source", "body", "axles"}
         body_keys = {"mass_kg", "pitch_inertia_kg_m2", "roll_inertia_kg_m2"}
@@ -143,7 +147,7 @@ class VehicleSpec:
         )
 
     @classmethod
-    def from_toml(cls, path) -> "VehicleSpec":
+    def from_toml(cls, path) -> VehicleSpec:
         """Read a vehicle TOML file (see tivbi/presets/vehicles/ for examples)."""
         try:
             import tomllib

@@ -4,14 +4,14 @@ Global frame: x along the road (m), y across it (m); the paper's Eq. (6) with ze
 acceleration: X_i(t) = X_i0 + V t.  A vehicle with ``direction = -1`` faces -x, so
 its offsets are turned by 180 degrees (its left wheels lie at smaller y).
 """
-from __future__ import annotations
 
-from tivbi.errors import InputError
+from __future__ import annotations
 
 from dataclasses import dataclass, field
 
 import numpy as np
 
+from tivbi.errors import InputError
 from tivbi.vehicles.model import Vehicle
 
 
@@ -42,8 +42,7 @@ class VehicleRun:
             raise InputError(f"vehicle={self.vehicle!r} must be a tivbi.vehicles.Vehicle")
         v = float(self.speed_m_s)
         if not np.isfinite(v) or v < 0.0:
-            raise InputError(
-                f"speed_m_s={self.speed_m_s!r} must be >= 0 m/s; drive the other way with direction=-1")
+            raise InputError(f"speed_m_s={self.speed_m_s!r} must be >= 0 m/s; drive the other way with direction=-1")
         if self.direction not in (1, -1) or isinstance(self.direction, bool):
             raise InputError(f"direction={self.direction!r} must be +1 (towards +x) or -1 (towards -x)")
         for name in ("lane_y_m", "start_x_m"):
