@@ -41,7 +41,8 @@ def test_process_and_dask_executors_give_bit_identical_summary_to_serial(serial_
     assert path.read_bytes() == serial
     # the bridge's modes and influence surfaces were computed once, before the workers, and shared
     stores = list((tmp_path / "bridges").iterdir())
-    assert len(stores) == 1 and sorted({p.name.split("-")[0] for p in stores[0].iterdir()}) == ["modes", "static"]
+    assert len(stores) == 1
+    assert sorted({p.name.split("-")[0] for p in stores[0].iterdir()}) == ["flexibility", "modes", "static"]
 
 
 def test_killed_study_resumes_without_recomputing_and_matches_uninterrupted(serial_summary, tmp_path):
