@@ -10,6 +10,7 @@ import numpy as np
 import pytest
 
 from tivbi.cli import main
+from tivbi.pipeline import forget_bridges
 
 
 def test_version_and_help_exit_zero_and_name_every_command():
@@ -92,6 +93,7 @@ def test_presets_lists_every_kind(capsys):
 
 
 def test_every_long_phase_prints_a_line_with_its_elapsed_time(tmp_path, capsys):
+    forget_bridges()  # build the bridge again: its phases are reported
     assert (
         main(
             [
