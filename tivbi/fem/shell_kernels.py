@@ -17,6 +17,21 @@ Formulation, per element, in the frame of its mean plane:
 
 Local DOF order of a node: u, v, w, theta_x, theta_y, theta_z; rotations are the
 components of the rotation vector.
+
+The ``@ti.func`` below are the element's building blocks, defined once and shared
+with the stress recovery (``stress_kernels.shell_resultant_operator``): frame and
+warping offsets (``frame``, ``geometry``), section moduli (``moduli``), shape
+functions and derivatives (``shape``, ``jacobian``, ``centre_jacobian``,
+``derivatives``), the membrane B with the QM6 modes and drilling row
+(``membrane_b``), the modes' coupling and condensation (``add_incompatible``,
+``incompatible_inverse``, ``incompatible_row``), the MITC4 tying-point shear and
+the plate B (``mitc4_tying``, ``plate_b``), D times a B column
+(``membrane_stress``, ``plate_stress``) and the flat-element DOF maps
+(``q_transpose_times``, ``to_flat``, ``from_flat``). Vector arguments annotated
+``ti.template()`` are passed by reference (inlined without copies: shorter
+compiles); ``membrane_b`` and ``plate_b`` fill zero matrices of the caller. The
+stiffness's Gauss loop stays unrolled (its sums, and so K, do not change bit
+for bit with the code's shape); the stress recovery's need not.
 """
 
 import taichi as ti
@@ -124,6 +139,15 @@ def bending_dof(m):
 
 
 @ti.func
+def gauss_point(gp):
+    """(xi, eta) of the 2x2 Gauss point gp, for a run-time gp (a loop that is not
+    unrolled)."""
+    xi = ti.Vector([GAUSS_POINTS[g][0] for g in ti.static(range(4))])[gp]
+    eta = ti.Vector([GAUSS_POINTS[g][1] for g in ti.static(range(4))])[gp]
+    return xi, eta
+
+
+@ti.func
 def moduli(mat: ti.template(), e, drill):
     """nu and the section moduli of shell e (mat rows SHELL_MATERIAL): membrane
     cm = E t / (1 - nu^2), bending cb = cm t^2 / 12, transverse shear cs = k G t,
@@ -138,7 +162,7 @@ def moduli(mat: ti.template(), e, drill):
 
 
 @ti.func
-def centre_jacobian(xl, yl):
+def centre_jacobian(xl: ti.template(), yl: ti.template()):
     """det J and J^-1 at the element centre (the QM6 modes' reference)."""
     n0, dxi0, deta0 = shape(0.0, 0.0)
     j0 = jacobian(dxi0, deta0, xl, yl)
@@ -146,7 +170,7 @@ def centre_jacobian(xl, yl):
 
 
 @ti.func
-def derivatives(xi, eta, xl, yl):
+def derivatives(xi, eta, xl: ti.template(), yl: ti.template()):
     """At (xi, eta): shape functions n, their x and y derivatives dnx, dny,
     det J and J^-1."""
     n, dxi, deta = shape(xi, eta)
@@ -159,16 +183,19 @@ def derivatives(xi, eta, xl, yl):
 
 
 @ti.func
-def membrane_b(xi, eta, n, dnx, dny, det, det0, inv0):
-    """Membrane B (4 x 16) at (xi, eta) from derivatives(xi, eta, ...) and
-    centre_jacobian: rows exx, eyy, gxy, theta_z - omega (omega the in-plane
-    rotation); columns u, v, theta_z of the 4 nodes, then Taylor's QM6 modes
-    (u; 1 - xi^2, 1 - eta^2), (v; the same), whose derivatives use the centre
-    Jacobian and the factor det0 / det (so that the element passes the patch test)."""
+def membrane_b(
+    bm: ti.template(), xi, eta,
+    n: ti.template(), dnx: ti.template(), dny: ti.template(), det, det0, inv0: ti.template(),
+):
+    """Membrane B at (xi, eta) into bm (a zero 4 x 16 matrix), from
+    derivatives(xi, eta, ...) and centre_jacobian: rows exx, eyy, gxy and
+    theta_z - omega (omega the in-plane rotation); columns u, v, theta_z of the
+    4 nodes, then Taylor's QM6 modes (u; 1 - xi^2, 1 - eta^2), (v; the same),
+    whose derivatives use the centre Jacobian and the factor det0 / det (so
+    that the element passes the patch test)."""
     s = det0 / det
     p1x, p1y = s * inv0[0, 0] * (-2.0 * xi), s * inv0[1, 0] * (-2.0 * xi)
     p2x, p2y = s * inv0[0, 1] * (-2.0 * eta), s * inv0[1, 1] * (-2.0 * eta)
-    bm = ti.Matrix.zero(ti.f64, 4, 16)
     for a in ti.static(range(4)):
         bm[0, 3 * a] = dnx[a]
         bm[2, 3 * a] = dny[a]
@@ -181,7 +208,6 @@ def membrane_b(xi, eta, n, dnx, dny, det, det0, inv0):
     bm[0, 13], bm[2, 13], bm[3, 13] = p2x, p2y, 0.5 * p2y
     bm[1, 14], bm[2, 14], bm[3, 14] = p1y, p1x, -0.5 * p1x
     bm[1, 15], bm[2, 15], bm[3, 15] = p2y, p2x, -0.5 * p2x
-    return bm
 
 
 @ti.func
@@ -198,7 +224,7 @@ def membrane_stress(b, cm, nu, gd):
 
 
 @ti.func
-def mitc4_tying(xl, yl):
+def mitc4_tying(xl: ti.template(), yl: ti.template()):
     """MITC4 covariant transverse shear rows (12: w, theta_x, theta_y per node) at
     the tying points: xi-component at A (0, 1) and C (0, -1), eta-component at
     B (-1, 0) and D (1, 0) (Dvorkin & Bathe); returns those of A, C, B, D."""
@@ -233,12 +259,15 @@ def mitc4_tying(xl, yl):
 
 
 @ti.func
-def plate_b(xi, eta, dnx, dny, ji, ga, gc, gb, gdd):
-    """Plate B (5 x 12) at (xi, eta): rows kxx = dtheta_y/dx, kyy = -dtheta_x/dy,
-    kxy = dtheta_y/dy - dtheta_x/dx, then the transverse shear gxz, gyz: the
-    tying-point strains (mitc4_tying) interpolated and turned to x, y by J^-1;
-    columns w, theta_x, theta_y of the 4 nodes."""
-    bb = ti.Matrix.zero(ti.f64, 5, 12)
+def plate_b(
+    bb: ti.template(), xi, eta, dnx: ti.template(), dny: ti.template(), ji: ti.template(),
+    ga: ti.template(), gc: ti.template(), gb: ti.template(), gdd: ti.template(),
+):
+    """Plate B at (xi, eta) into bb (a zero 5 x 12 matrix): rows
+    kxx = dtheta_y/dx, kyy = -dtheta_x/dy, kxy = dtheta_y/dy - dtheta_x/dx, then
+    the transverse shear gxz, gyz: the tying-point strains (mitc4_tying)
+    interpolated and turned to x, y by J^-1; columns w, theta_x, theta_y of the
+    4 nodes."""
     for a in ti.static(range(4)):
         bb[0, 3 * a + 2] = dnx[a]
         bb[1, 3 * a + 1] = -dny[a]
@@ -249,7 +278,6 @@ def plate_b(xi, eta, dnx, dny, ji, ga, gc, gb, gdd):
         geta = 0.5 * (1.0 + xi) * gdd[j] + 0.5 * (1.0 - xi) * gb[j]
         bb[3, j] = ji[0, 0] * gxi + ji[0, 1] * geta
         bb[4, j] = ji[1, 0] * gxi + ji[1, 1] * geta
-    return bb
 
 
 @ti.func
@@ -258,6 +286,17 @@ def plate_stress(b, cb, cs, nu):
     return ti.Vector([
         cb * (b[0] + nu * b[1]), cb * (nu * b[0] + b[1]), cb * 0.5 * (1.0 - nu) * b[2], cs * b[3], cs * b[4],
     ])
+
+
+@ti.func
+def add_incompatible(kinc: ti.template(), e, bm: ti.template(), det, cm, nu, gd):
+    """kinc[e] += det B^T D_m B_a at a Gauss point (bm: membrane_b): columns of
+    the QM6 modes, rows 0..11 their coupling K_ca to the nodal membrane DOFs,
+    rows 12..15 their own stiffness K_aa (drilling term included)."""
+    for q in range(4):
+        d = membrane_stress(column(bm, 12 + q), cm, nu, gd)
+        for i in range(16):
+            kinc[e, i, q] += det * column(bm, i).dot(d)
 
 
 @ti.func
@@ -304,22 +343,19 @@ def shell_stiffness(
         for gp in ti.static(range(4)):
             xi, eta = ti.static(GAUSS_POINTS[gp])
             n, dnx, dny, det, ji = derivatives(xi, eta, xl, yl)
-            bm = membrane_b(xi, eta, n, dnx, dny, det, det0, inv0)
-            for j in range(16):  # membrane + drilling; columns 12..15: the QM6 modes
+            bm = ti.Matrix.zero(ti.f64, 4, 16)
+            membrane_b(bm, xi, eta, n, dnx, dny, det, det0, inv0)
+            for j in range(12):  # membrane + drilling
                 d = membrane_stress(column(bm, j), cm, nu, gd)
-                for i in range(16):
-                    v = det * column(bm, i).dot(d)
-                    if j >= 12:
-                        kinc[e, i, j - 12] += v
-                    elif i <= j:
-                        kloc[e, packed(i, j)] += v
-            bb = plate_b(xi, eta, dnx, dny, ji, ga, gc, gb, gdd)
+                for i in range(j + 1):
+                    kloc[e, packed(i, j)] += det * column(bm, i).dot(d)
+            add_incompatible(kinc, e, bm, det, cm, nu, gd)
+            bb = ti.Matrix.zero(ti.f64, 5, 12)
+            plate_b(bb, xi, eta, dnx, dny, ji, ga, gc, gb, gdd)
             for j in range(12):  # bending + MITC4 transverse shear
                 d = plate_stress(column(bb, j), cb, cs, nu)
-                for i in range(12):
-                    v = det * column(bb, i).dot(d)
-                    if i <= j:
-                        kloc[e, PACKED + packed(i, j)] += v
+                for i in range(j + 1):
+                    kloc[e, PACKED + packed(i, j)] += det * column(bb, i).dot(d)
 
         # static condensation of the incompatible modes
         kinv = incompatible_inverse(kinc, e)
@@ -356,6 +392,38 @@ def shell_expand(
         to_global(ke, e, rot, zl, 4)
 
 
+@ti.func
+def to_flat(rot, zl, ue):
+    """Global DOFs ue (24,) of the real nodes -> the flat element's local DOFs
+    (rotation, warping links): membrane (12: u, v, theta_z per node) and bending
+    (12: w, theta_x, theta_y per node), in the order of the packed blocks."""
+    um = ti.Vector.zero(ti.f64, 12)
+    ub = ti.Vector.zero(ti.f64, 12)
+    for a in ti.static(range(4)):
+        tl = rot @ ti.Vector([ue[6 * a], ue[6 * a + 1], ue[6 * a + 2]])
+        rl = rot @ ti.Vector([ue[6 * a + 3], ue[6 * a + 4], ue[6 * a + 5]])
+        um[3 * a] = tl[0] - zl[a] * rl[1]
+        um[3 * a + 1] = tl[1] + zl[a] * rl[0]
+        um[3 * a + 2] = rl[2]
+        ub[3 * a] = tl[2]
+        ub[3 * a + 1] = rl[0]
+        ub[3 * a + 2] = rl[1]
+    return um, ub
+
+
+@ti.func
+def from_flat(rot, zl, ym, yb):
+    """The transpose of to_flat: local membrane and bending forces (12, 12) ->
+    global forces (24,) on the real nodes."""
+    out = ti.Vector.zero(ti.f64, 24)
+    for a in ti.static(range(4)):
+        fl = ti.Vector([ym[3 * a], ym[3 * a + 1], yb[3 * a], yb[3 * a + 1], yb[3 * a + 2], ym[3 * a + 2]])
+        fg = q_transpose_times(fl, rot, zl[a])
+        for c in ti.static(range(6)):
+            out[6 * a + c] = fg[c]
+    return out
+
+
 @ti.kernel
 def shell_stiffness_products(
     kloc: ti.types.ndarray(dtype=ti.f64, ndim=2),
@@ -368,18 +436,11 @@ def shell_stiffness_products(
     (rotation, warping links), the two 12 x 12 local blocks, and back."""
     for e in range(kloc.shape[0]):
         rot, zl = geometry(geom, e)
-        um = ti.Vector.zero(ti.f64, 12)
-        ub = ti.Vector.zero(ti.f64, 12)
+        ue = ti.Vector.zero(ti.f64, 24)
         for a in ti.static(range(4)):
-            nb = conn[e, a]
-            tl = rot @ ti.Vector([u[nb, 0], u[nb, 1], u[nb, 2]])
-            rl = rot @ ti.Vector([u[nb, 3], u[nb, 4], u[nb, 5]])
-            um[3 * a] = tl[0] - zl[a] * rl[1]
-            um[3 * a + 1] = tl[1] + zl[a] * rl[0]
-            um[3 * a + 2] = rl[2]
-            ub[3 * a] = tl[2]
-            ub[3 * a + 1] = rl[0]
-            ub[3 * a + 2] = rl[1]
+            for c in ti.static(range(6)):
+                ue[6 * a + c] = u[conn[e, a], c]
+        um, ub = to_flat(rot, zl, ue)
         # unrolled symmetric products: each packed entry read once, 12 independent sums
         ym = ti.Vector.zero(ti.f64, 12)
         yb = ti.Vector.zero(ti.f64, 12)
@@ -388,11 +449,9 @@ def shell_stiffness_products(
                 p = ti.static(packed_index(min(i, j), max(i, j)))
                 ym[i] += kloc[e, p] * um[j]
                 yb[i] += kloc[e, PACKED + p] * ub[j]
-        for a in ti.static(range(4)):
-            fl = ti.Vector([ym[3 * a], ym[3 * a + 1], yb[3 * a], yb[3 * a + 1], yb[3 * a + 2], ym[3 * a + 2]])
-            fg = q_transpose_times(fl, rot, zl[a])
-            for c in ti.static(range(6)):
-                ye[e, 6 * a + c] = fg[c]
+        out = from_flat(rot, zl, ym, yb)
+        for i in ti.static(range(ND)):
+            ye[e, i] = out[i]
 
 
 @ti.kernel

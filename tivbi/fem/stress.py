@@ -166,7 +166,6 @@ def _compute_operator(model, at: str, ids: np.ndarray) -> np.ndarray:
             np.ascontiguousarray(pts),
             op,
             np.zeros((ne, 16, 4)),
-            np.zeros((ne, 4, 16)),
         )
     return op
 
