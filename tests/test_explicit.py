@@ -4,13 +4,12 @@ against the previous NumPy loop (kept here as the reference), renumbering
 invariance, energy conservation, blow-up detection, the stable-step report."""
 import numpy as np
 import pytest
-import scipy.sparse as sp
 
 from tivbi import presets
 from tivbi.errors import ExplicitInstabilityError
 from tivbi.fem import Model, ShellSection
-from tivbi.fem.operator import chunked_stiffness
-from tivbi.pipeline import bridge_of
+from tivbi.pipeline import bridge_of, simulate_case
+from tivbi.presets import case
 from tivbi.presets.beam import beam_bridge
 from tivbi.vbi import DeckSurface, explicit
 from tivbi.vbi.contact import ContactHistory, contact_history
@@ -162,19 +161,19 @@ def test_renumbering_leaves_ku_in_user_numbering_unchanged_to_1e_minus_12():
     reference = model.stiffness_operator().apply(u)  # element by element, no renumbering
     scale = np.abs(reference).max()
     for renumber in (True, False):
-        ku = chunked_stiffness(model, renumber=renumber).apply(u)
+        ku = model.stiffness_operator(renumber=renumber).apply(u)
         assert np.abs(ku - reference).max() < 1e-12 * scale
     twin, perm = _shuffled_twin(model, rng)
     u_twin = np.empty_like(u)
     u_twin[perm] = u
-    ku_twin = chunked_stiffness(twin).apply(u_twin)
+    ku_twin = twin.stiffness_operator().apply(u_twin)
     assert np.abs(ku_twin[perm] - reference).max() < 1e-12 * scale
     # beams, trusses and springs (the validation beam, supports on springs)
     beam = beam_bridge([32.0], 3.5e10, 5410.0, 1.0)
     beam.add_springs([0], "ux", 1.0e8)
     ub = rng.standard_normal((beam.n_nodes, 6))
     ref_b = beam.stiffness_operator().apply(ub)
-    assert np.abs(chunked_stiffness(beam).apply(ub) - ref_b).max() < 1e-12 * np.abs(ref_b).max()
+    assert np.abs(beam.stiffness_operator().apply(ub) - ref_b).max() < 1e-12 * np.abs(ref_b).max()
 
 
 def test_renumbering_leaves_the_explicit_histories_unchanged_to_1e_minus_12():
@@ -287,3 +286,61 @@ def test_stable_step_report_names_the_limiting_part_and_bounds_the_global_step(g
     assert {p.part for p in report.parts} >= {"top", "bottom", "web"}
     assert report.limiting.part == "web"  # 9 mm steel: the fastest membrane waves
     assert "| web |" in report.table()
+
+
+def _window(g, stable, t_end, **kw):
+    dt = 0.8 * stable
+    traffic = traffic_of(g["case"], g["bridge"].deck.x_range_m)
+    t = dt * np.arange(int(t_end / dt) + 1)
+    contact = contact_history(g["bridge"].deck, traffic, _roads(g["case"], traffic), t)
+    bridge = explicit.ExplicitBridge(g["system"], g["outputs"], (0.0, 0.0), stable, state_every=0, **kw)
+    return t, explicit.integrate(bridge, contact)
+
+
+def test_selective_mass_scaling_keeps_rigid_translation_mass_and_the_lowest_20_frequencies_within_0p5pct(girder):
+    import scipy.sparse.linalg as spla
+
+    system = girder["system"]
+    scaling = explicit.MassScaling(beta=1.0, parts=("web",))
+    ms, ml = explicit.scaled_mass(system, scaling), system.model.mass(lumped=True)
+    for d in range(3):  # a rigid translation has the same inertia
+        e = np.zeros((system.n_nodes, 6))
+        e[:, d] = 1.0
+        np.testing.assert_allclose(ms @ e.ravel(), ml @ e.ravel(), rtol=0, atol=1e-9 * ml.diagonal().max())
+    K = system.stiffness
+    fac = system.factor()  # K^-1 for the shift-invert (sigma = 0), factorised once
+    inv = spla.LinearOperator(K.shape, matvec=fac.solve, dtype=float)
+    freqs = {}
+    for name, m in (("lumped", system.mass(lumped=True)), ("scaled", system.reduce(ms))):
+        lam = spla.eigsh(K, 20, M=m.tocsc(), sigma=0, which="LM", OPinv=inv, tol=1e-10)[0]
+        freqs[name] = np.sort(np.sqrt(np.abs(lam)))
+    assert np.abs(freqs["scaled"] / freqs["lumped"] - 1).max() < 0.005
+    # and it buys a longer step: the webs limit the lumped one
+    gain = explicit.stable_step_s(system, 1.0, scaling) / girder["stable"]
+    assert gain > 1.2
+
+
+def test_selective_mass_scaling_run_is_stable_at_its_step_and_within_1pct_of_the_lumped_deck_history(girder):
+    scaling = explicit.MassScaling(beta=1.0, parts=("web",))
+    stable_s = explicit.stable_step_s(girder["system"], 1.0, scaling)
+    t_l, lumped = _window(girder, girder["stable"], 0.08)
+    t_s, scaled = _window(girder, stable_s, 0.08, mass_scaling=scaling)
+    for o in range(lumped.deck_m.shape[1]):
+        w = np.interp(t_l, t_s, scaled.deck_m[:, o])
+        assert np.abs(w - lumped.deck_m[:, o]).max() < 0.01 * np.abs(lumped.deck_m[:, o]).max()
+
+
+def test_float32_coefficients_keep_the_coupled_deck_history_within_0p1pct_of_f64(girder):
+    _, f64 = _window(girder, girder["stable"], 0.05)
+    _, f32 = _window(girder, girder["stable"], 0.05, precision="f32")
+    assert np.abs(f32.deck_m - f64.deck_m).max() < 1e-3 * np.abs(f64.deck_m).max()
+    assert np.abs(f32.force_n - f64.force_n).max() < 1e-3 * np.abs(f64.force_n).max()
+
+
+def test_explicit_with_rayleigh_damping_uses_the_damped_stable_step_and_matches_implicit_within_1pct():
+    c = case("validation-halfcar", damping_ratio=0.02, fields={"bridge.element_m": 2.0})
+    imp, exp = simulate_case(c, "implicit"), simulate_case(c, "explicit")
+    system = bridge_of(c.bridge).model.system()
+    undamped = explicit.stable_step_s(system, 1.0)
+    assert exp.info["dt_s"] < 0.8 * undamped  # beta K damping shortens the central-difference limit
+    assert exp.midspan_deflection_m.max() == pytest.approx(imp.midspan_deflection_m.max(), rel=0.01)

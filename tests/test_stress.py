@@ -72,7 +72,7 @@ def test_kernel_rows_are_built_by_field_name_and_geom_columns_mean_what_they_are
     # geom of a warped element: frame rows and the node offsets along e3
     nodes = np.array([[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [1.1, 0.9, 0.15], [-0.1, 1.0, 0.0]])
     m = _shell_model(nodes, [[0, 1, 2, 3]])
-    g, G = m._shell_data("K")[1][0], layouts.SHELL_GEOM
+    g, G = m.shell_element_data("K")[1][0], layouts.SHELL_GEOM
     e3 = np.cross(nodes[2] - nodes[0], nodes[3] - nodes[1])
     e3 /= np.linalg.norm(e3)
     assert np.allclose(g[[G.e3x, G.e3y, G.e3z]], e3, atol=1e-15)

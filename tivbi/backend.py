@@ -26,12 +26,9 @@ def ensure() -> None:
     arch_name = os.environ.get("TIVBI_ARCH", "cpu").strip().lower() or "cpu"
     if arch_name not in _ARCHES:
         raise InputError(f"TIVBI_ARCH={arch_name!r} is not one of {', '.join(_ARCHES)}")
-    threads = os.environ.get("TIVBI_THREADS", "").strip()
     kwargs = {}
-    if threads:
-        if not threads.isdigit() or int(threads) < 1:
-            raise InputError(f"TIVBI_THREADS={threads!r} must be a positive integer")
-        kwargs["cpu_max_num_threads"] = int(threads)
+    if threads() is not None:
+        kwargs["cpu_max_num_threads"] = threads()
     os.environ.setdefault("ENABLE_TAICHI_HEADER_PRINT", "0")
     import taichi as ti
 
@@ -44,6 +41,16 @@ def ensure() -> None:
         **kwargs,
     )
     _state["arch"] = arch_name
+
+
+def threads() -> int | None:
+    """``TIVBI_THREADS`` as a positive int, None where unset (the libraries' defaults)."""
+    text = os.environ.get("TIVBI_THREADS", "").strip()
+    if not text:
+        return None
+    if not text.isdigit() or int(text) < 1:
+        raise InputError(f"TIVBI_THREADS={text!r} must be a positive integer")
+    return int(text)
 
 
 def arch() -> str:

@@ -16,7 +16,7 @@ from tivbi.errors import InputError, SingularModelError
 from tivbi.fem import layouts, line_kernels, shell_kernels, solvers, stress
 from tivbi.fem.assembly import BlockPattern
 from tivbi.fem.free_system import FreeSystem
-from tivbi.fem.operator import ElementOperator, dense_products
+from tivbi.fem.operator import ChunkedStiffness, ElementOperator, dense_products
 from tivbi.fem.supports import DOF_NAMES, check_connected_parts, dof_indices
 from tivbi.sections import BeamSection, ShellSection, TrussSection
 
@@ -202,7 +202,7 @@ class Model:
         return self._fixed.copy()
 
     # ---- element data ------------------------------------------------------
-    def _shell_data(self, which: str):
+    def shell_element_data(self, which: str):
         """Kernel outputs for the shells: 'K' -> (kloc, geom); 'M'/'ML' -> (mq, dens)."""
         key = ("shell", which)
         if key not in self._cache:
@@ -222,12 +222,12 @@ class Model:
             self._cache[key] = out
         return self._cache[key]
 
-    def _line_matrices(self, which: str) -> np.ndarray:
+    def line_element_matrices(self, which: str) -> np.ndarray:
         """Global-frame beam and truss matrices (ne, 12, 12); which = 'K', 'M', 'ML'."""
         key = ("line", which)
         if key not in self._cache:
             backend.ensure()
-            conn, up, props = self._line_data()
+            conn, up, props = self.line_element_data()
             ml = np.zeros((len(conn), 12, 12))
             if len(conn):
                 xl = np.ascontiguousarray(self._nodes[conn])
@@ -238,15 +238,15 @@ class Model:
             self._cache[key] = ml
         return self._cache[key]
 
-    def _shell_matrices(self, which: str) -> np.ndarray:
+    def shell_element_matrices(self, which: str) -> np.ndarray:
         """Global-frame shell element matrices (ne, 24, 24), built for assembly only."""
         if which == "K":
-            kloc, geom = self._shell_data("K")
+            kloc, geom = self.shell_element_data("K")
             ke = np.zeros((len(kloc), 24, 24))
             if len(kloc):
                 shell_kernels.shell_expand(kloc, geom, ke)
             return ke
-        mq, dens = self._shell_data(which)
+        mq, dens = self.shell_element_data(which)
         per_dof = np.repeat(dens, 3, axis=1)  # (ne, 6)
         me = mq[:, :, None, :, None] * (np.eye(6)[None, None, :, None, :] * per_dof[:, None, :, None, None])
         return me.reshape(len(mq), 24, 24)
@@ -255,19 +255,19 @@ class Model:
         """Element sets for ElementOperator: [(connectivity, products)]."""
         conn = self.shells.connectivity
         if which == "K":
-            kloc, geom = self._shell_data("K")
+            kloc, geom = self.shell_element_data("K")
 
             def shell_products(c, u, ye):
                 shell_kernels.shell_stiffness_products(kloc, geom, c, u, ye)
         else:
-            mq, dens = self._shell_data(which)
+            mq, dens = self.shell_element_data(which)
 
             def shell_products(c, u, ye):
                 shell_kernels.shell_mass_products(mq, dens, c, u, ye)
 
-        return [(conn, shell_products), (self._line_data()[0], dense_products(self._line_matrices(which)))]
+        return [(conn, shell_products), (self.line_element_data()[0], dense_products(self.line_element_matrices(which)))]
 
-    def _line_data(self):
+    def line_element_data(self):
         """Beams then trusses: connectivity (e, 2), up vectors (e, 3), LINE_PROPS rows (e, 8)."""
         conns, ups, props = [], [], []
         for kind, group in ((layouts.BEAM, self._beams), (layouts.TRUSS, self._trusses)):
@@ -287,7 +287,7 @@ class Model:
 
     def _pattern(self) -> BlockPattern:
         if "pattern" not in self._cache:
-            self._cache["pattern"] = BlockPattern(self.n_nodes, [self.shells.connectivity, self._line_data()[0]])
+            self._cache["pattern"] = BlockPattern(self.n_nodes, [self.shells.connectivity, self.line_element_data()[0]])
         return self._cache["pattern"]
 
     # ---- global matrices and operators -----------------------------------
@@ -295,7 +295,7 @@ class Model:
         """Assembled stiffness K (6n x 6n, N/m), node springs included, supports not applied."""
         if "K" not in self._cache:
             with progress.phase(f"assembling K ({6 * self.n_nodes} DOF)"):
-                mats = [self._shell_matrices("K"), self._line_matrices("K")]
+                mats = [self.shell_element_matrices("K"), self.line_element_matrices("K")]
                 self._cache["K"] = self._pattern().assemble(mats, self._springs)
         return self._cache["K"]
 
@@ -304,15 +304,22 @@ class Model:
         key = "ML" if lumped else "M"
         if key not in self._cache:
             with progress.phase(f"assembling {'lumped ' if lumped else ''}M ({6 * self.n_nodes} DOF)"):
-                mats = [self._shell_matrices(key), self._line_matrices(key)]
+                mats = [self.shell_element_matrices(key), self.line_element_matrices(key)]
                 self._cache[key] = self._pattern().assemble(mats)
         return self._cache[key]
 
-    def stiffness_operator(self) -> ElementOperator:
-        """Matrix-free K (Taichi, element by element); ``.apply(u)`` and ``.linear_operator()``."""
-        if "Kop" not in self._cache:
-            self._cache["Kop"] = ElementOperator(self.n_nodes, self._products("K"), self._springs)
-        return self._cache["Kop"]
+    def stiffness_operator(self, renumber: bool = True, precision: str = "f64", chunk=None) -> ChunkedStiffness:
+        """Matrix-free K (Taichi; nodes renumbered for locality and elements in chunks,
+        one pass over the element data; results in the user's numbering):
+        ``.apply(u)`` and ``.linear_operator()``; ``precision`` 'f32' stores the element
+        coefficients in single precision (accumulation in f64). Kept until the model changes."""
+        key = ("K operator", bool(renumber), precision, chunk)
+        if key not in self._cache:
+            kloc, geom = self.shell_element_data("K")
+            self._cache[key] = ChunkedStiffness(self.n_nodes, self.shells.connectivity, kloc, geom,
+                                                self.line_element_data()[0], self.line_element_matrices("K"),
+                                                self._springs, renumber=renumber, precision=precision, chunk=chunk)
+        return self._cache[key]
 
     def mass_operator(self, lumped: bool = False) -> ElementOperator:
         """Matrix-free M (Taichi, element by element)."""

@@ -7,7 +7,7 @@ Element matrices are kept; the global matrix is never formed.
   elements), a second sums, for each node, the results of its incident elements
   in a fixed order (no atomics): deterministic and parallel.
 * :class:`ChunkedStiffness` (the stiffness of a :class:`~tivbi.fem.Model`, built by
-  :func:`chunked_stiffness`): nodes and elements renumbered for locality and cut
+  :meth:`tivbi.fem.Model.stiffness_operator`): nodes and elements renumbered for locality and cut
   into chunks (:mod:`tivbi.fem.renumber`); one pass over the element data adds
   each element's result straight into the nodes interior to its chunk, and only
   the results for chunk-boundary nodes go through a small slot buffer summed in a
@@ -23,6 +23,8 @@ one i32 array ``opi`` (a header of offsets, ``H_*``) and all its element
 coefficients in one float array ``kd`` (f64, or f32 with ``precision="f32"``;
 products are always accumulated in f64).
 """
+import os
+
 import numpy as np
 import scipy.sparse.linalg as spla
 import taichi as ti
@@ -414,21 +416,4 @@ def prepared_launch(kernel, *args):
 
 
 def _threads() -> int:
-    import os
-
-    t = os.environ.get("TIVBI_THREADS", "").strip()
-    return int(t) if t.isdigit() and int(t) > 0 else (os.cpu_count() or 1)
-
-
-def chunked_stiffness(model, renumber: bool = True, precision: str = "f64", chunk=None) -> "ChunkedStiffness":
-    """The chunked stiffness operator of ``model`` (kept with the model's derived
-    data, so it is rebuilt when the model changes)."""
-    key = ("chunked-K", bool(renumber), precision, chunk)
-    cache = model._cache
-    if key not in cache:
-        kloc, geom = model._shell_data("K")
-        line_conn = model._line_data()[0]
-        cache[key] = ChunkedStiffness(model.n_nodes, model.shells.connectivity, kloc, geom, line_conn,
-                                      model._line_matrices("K"), model._springs, renumber=renumber,
-                                      precision=precision, chunk=chunk)
-    return cache[key]
+    return backend.threads() or (os.cpu_count() or 1)

@@ -5,10 +5,10 @@ Backends, fastest first (:func:`backend_names` lists those installed here):
 
 * ``pardiso``: Intel MKL PARDISO (through the ``pypardiso`` package, which ships
   MKL's ``mkl_rt``; x86-64 only), supernodal Cholesky of the upper triangle
-  (matrix type 2), METIS nested-dissection ordering. Each :class:`PardisoFactor`
-  owns its own PARDISO handle and frees the factor (phase -1) when it is garbage
-  collected. On the paper girder at 1.26 M DOF it factorises in about a tenth of
-  SuperLU's time and memory (benchmarks/results/dense_solvers.md).
+  (matrix type 2), METIS nested-dissection ordering, two-level parallel
+  factorisation. Each :class:`PardisoFactor` owns its own PARDISO handle and frees
+  the factor (phase -1) when it is garbage collected. Timings against SuperLU on
+  the paper girder: benchmarks/results/dense_solvers.md.
 * ``superlu``: SciPy's SuperLU in symmetric mode (always there; the fallback).
 
 ``TIVBI_SOLVER`` or the ``backend`` argument picks one; an unknown name is an
@@ -17,6 +17,7 @@ MKL uses in each PARDISO call (studies run one thread per worker).
 """
 from __future__ import annotations
 
+import contextlib
 import ctypes
 import os
 import time
@@ -28,6 +29,7 @@ import scipy.sparse as sp
 import scipy.linalg as sla
 import scipy.sparse.linalg as spla
 
+from tivbi import backend
 from tivbi.errors import InputError, ResourceError, SingularModelError
 
 
@@ -133,12 +135,7 @@ _PARDISO_ERRORS = {
 
 def _threads() -> int:
     """TIVBI_THREADS as an int, 0 where unset (MKL's own default)."""
-    t = os.environ.get("TIVBI_THREADS", "").strip()
-    if not t:
-        return 0
-    if not t.isdigit() or int(t) < 1:
-        raise InputError(f"TIVBI_THREADS={t!r} must be a positive integer")
-    return int(t)
+    return backend.threads() or 0
 
 
 def _upper_csr(a: sp.spmatrix) -> sp.csr_matrix:
@@ -175,6 +172,11 @@ def _release(fn, pt: np.ndarray, n: int, iparm: np.ndarray) -> None:
     pt[:] = 0
 
 
+#: columns per PARDISO call for a row-major block of right-hand sides (64 is within
+#: 10 % of the best time per column at 1 M DOF; memory 2 n x 64 x 8 bytes)
+SOLVE_PANEL = 64
+
+
 class PardisoFactor:
     """MKL PARDISO Cholesky (real SPD, matrix type 2) of the upper triangle of A,
     nested-dissection (METIS) ordering; factorised once (phase 12), solved many
@@ -184,13 +186,15 @@ class PardisoFactor:
     backend = "pardiso"
     MTYPE = 2
 
-    def __init__(self, a: sp.spmatrix, iparm: dict[int, int] | None = None):
+    def __init__(self, a: sp.spmatrix, iparm: dict[int, int] | None = None, schur_dofs: np.ndarray | None = None):
         lib = _mkl()
         if lib is None:
             raise InputError("solver = 'pardiso' is not available here (pypardiso / MKL not installed)")
         self._fn, self._lib = lib
         self.n = int(a.shape[0])
         u = _upper_csr(a)
+        if u.nnz >= 2**31:
+            raise ResourceError(f"PARDISO: {u.nnz} upper-triangle entries exceed its 32-bit indices (n = {self.n})")
         diag = u.diagonal()
         if not np.all(diag > 0.0):
             bad = int(np.flatnonzero(~(diag > 0.0))[0])
@@ -204,16 +208,23 @@ class PardisoFactor:
         ip[1] = 2            # iparm(2): METIS nested dissection
         ip[7] = 0            # iparm(8): no iterative refinement (Cholesky of SPD)
         ip[17] = -1          # iparm(18): report the factor's nonzeros
+        ip[23] = 1           # iparm(24): two-level parallel factorisation (2 x faster at 1 M DOF)
         ip[26] = 0           # iparm(27): no matrix checker
         ip[34] = 1           # iparm(35): 0-based indices
         for i, v in (iparm or {}).items():  # PARDISO's 1-based numbering (tuning, tests)
             ip[i - 1] = v
         self._perm = np.zeros(1, dtype=np.int32)
+        self._schur = None
+        if schur_dofs is not None:  # iparm(36) = 1: their Schur complement, dense, into x
+            self._perm = np.zeros(self.n, dtype=np.int32)
+            self._perm[schur_dofs] = 1
+            self._schur = np.zeros((len(schur_dofs), len(schur_dofs)))
         self._finalizer = weakref.finalize(self, _release, self._fn, self._pt, self.n, ip)
         t0 = time.perf_counter()
         self._call(11, np.zeros(1), np.zeros(1), 1)  # ordering and symbolic factorisation
         t1 = time.perf_counter()
-        self._call(22, np.zeros(1), np.zeros(1), 1)  # numerical factorisation
+        x = self._schur if self._schur is not None else np.zeros(1)
+        self._call(22, np.zeros(self.n), x, 1)  # numerical factorisation
         #: seconds of the ordering (phase 11) and numerical (phase 22) factorisation
         self.timings = {"analysis_s": t1 - t0, "numerical_s": time.perf_counter() - t1}
         self._entries = int(ip[17])
@@ -247,21 +258,38 @@ class PardisoFactor:
 
     def solve(self, rhs: np.ndarray) -> np.ndarray:
         b = np.asarray(rhs, dtype=np.float64)
+        if b.ndim == 1:
+            b = np.ascontiguousarray(b)
         if b.shape[:1] != (self.n,) or b.ndim > 2:
             raise ValueError(f"rhs shape {b.shape} does not match the factor ({self.n}, k)")
-        if self._pt is None or not self._pt.any():
+        if not self._pt.any():
             raise RuntimeError("PARDISO factor was freed")
         nrhs = 1 if b.ndim == 1 else b.shape[1]
         if nrhs == 0:
             return np.zeros(b.shape)
-        b = np.asfortranarray(b)  # PARDISO: column-major n x nrhs
-        x = np.empty_like(b, order="F")
-        self._call(33, b, x, nrhs)
-        return x
+        if b.ndim == 1 or b.flags.f_contiguous:  # PARDISO's layout: column-major n x nrhs
+            x = np.empty_like(b, order="F")
+            self._call(33, b, x, nrhs)
+            return x
+        # a row-major block: solve it in column-major panels, so that memory is the
+        # result plus two n x SOLVE_PANEL buffers, not two more copies of the block
+        out = np.empty(b.shape)
+        for j in range(0, nrhs, SOLVE_PANEL):
+            bj = np.asfortranarray(b[:, j : j + SOLVE_PANEL])
+            xj = np.empty_like(bj, order="F")
+            self._call(33, bj, xj, bj.shape[1])
+            out[:, j : j + bj.shape[1]] = xj
+        return out
 
     @property
     def entries(self) -> int:
         return self._entries
+
+    def inverse_block(self, dofs: np.ndarray) -> np.ndarray:
+        """(A^-1)[dofs][:, dofs] by :func:`pardiso_inverse_block` on this factor's
+        matrix (one more factorisation on a handle of its own, freed on return: peak
+        memory two factors), instead of len(dofs) solves."""
+        return pardiso_inverse_block(sp.csr_matrix((self._a, self._ja, self._ia), shape=(self.n, self.n)), dofs)
 
     def free(self) -> None:
         """Free the factor now (it is freed anyway when this object is collected)."""
@@ -301,6 +329,45 @@ def factorize(a: sp.spmatrix, backend: str | None = None) -> Factor:
     return _ALL[check_backend(backend or default_backend())][0](a)
 
 
+def pardiso_inverse_block(a: sp.spmatrix, dofs: np.ndarray) -> np.ndarray:
+    """(A^-1)[dofs][:, dofs] for the SPD matrix ``a`` (or its upper triangle) as the
+    inverse of PARDISO's Schur complement of A on ``dofs`` (iparm 36): one
+    factorisation with ``dofs`` ordered last, on a handle freed on return, no solves.
+    On the paper girder at 1.26 M DOF and 2 k wheel-path DOFs that is several times
+    faster than the chunked solves (benchmarks/results/dense_solvers.md)."""
+    dofs = np.asarray(dofs, dtype=np.int64)
+    n = a.shape[0]
+    uniq, pos = np.unique(dofs, return_inverse=True)
+    if len(uniq) == 0:
+        return np.zeros((0, 0))
+    if uniq[0] < 0 or uniq[-1] >= n:
+        raise InputError(f"inverse_block: DOF numbers must lie in 0..{n - 1}")
+    # iparm(24) = 0: the two-level factorisation does not do Schur complements
+    fac = PardisoFactor(a, iparm={24: 0, 36: 1}, schur_dofs=uniq)
+    schur = fac._schur
+    fac.free()
+    inv = np.linalg.inv(0.5 * (schur + schur.T))  # rows in increasing DOF order
+    inv = 0.5 * (inv + inv.T)
+    return inv if len(uniq) == len(dofs) and np.all(np.diff(dofs) > 0) else inv[np.ix_(pos, pos)]
+
+
+def inverse_block(factor: Factor, dofs: np.ndarray, chunk: int = 64) -> np.ndarray:
+    """(A^-1)[dofs][:, dofs] (|S|, |S|), symmetric: by ``factor.inverse_block`` where the
+    backend has one (PARDISO: Schur complement), else by multi-RHS solves of
+    ``chunk`` unit columns (memory n x chunk x 8 bytes per buffer)."""
+    dofs = np.asarray(dofs, dtype=np.int64)
+    if hasattr(factor, "inverse_block"):
+        return factor.inverse_block(dofs)
+    n = factor.n
+    out = np.zeros((len(dofs), len(dofs)))
+    for start in range(0, len(dofs), chunk):
+        cols = dofs[start : start + chunk]
+        rhs = np.zeros((n, len(cols)), order="F")
+        rhs[cols, np.arange(len(cols))] = 1.0
+        out[:, start : start + len(cols)] = factor.solve(rhs)[dofs]
+    return 0.5 * (out + out.T)
+
+
 def solve_checked(factor: Factor, a: sp.spmatrix, f: np.ndarray) -> np.ndarray:
     """Solve A u = f and check the residual (catches near-singular mechanisms)."""
     u = factor.solve(f)
@@ -331,19 +398,34 @@ def lowest_modes(k_free: sp.spmatrix, m_free: sp.spmatrix, count: int, factor: F
     if not 1 <= count < nfree:
         raise InputError(f"modes: k = {count!r} must be between 1 and {nfree - 1} (free DOFs - 1)")
     lam = vec = None
-    if nfree >= BLOCK_LANCZOS_MIN_DOF:
-        lam, vec = block_lanczos(m_free, count, factor)
-    if lam is None:  # small, or a breakdown of the block recurrence
-        lam, vec = arpack_modes(k_free, m_free, count, factor)
-    return _normalised(lam, vec, m_free)
+    # The dense work between solves is on tall thin blocks (memory bound): OpenBLAS's
+    # threads gain nothing there and, spinning against MKL's, cost 2-10 x on 2 cores.
+    with _single_threaded_openblas():
+        if nfree >= BLOCK_LANCZOS_MIN_DOF:
+            lam, vec = block_lanczos(m_free, count, factor)
+        if lam is None:  # small, or a breakdown of the block recurrence
+            lam, vec = arpack_modes(k_free, m_free, count, factor)
+        return _normalised(lam, vec, m_free)
+
+
+def _single_threaded_openblas():
+    try:
+        from threadpoolctl import ThreadpoolController
+
+        return ThreadpoolController().select(internal_api=["openblas", "blis"]).limit(limits=1)
+    except Exception:  # threadpoolctl missing or failing: run as is
+        return contextlib.nullcontext()
 
 
 def _normalised(lam: np.ndarray, vec: np.ndarray, m_free: sp.spmatrix):
-    """Sorted (Hz, vectors (count, n)), mass-normalised, largest entry positive."""
+    """Sorted (Hz, vectors (count, n)), mass-normalised, largest entry positive: of
+    entries within 1e-6 of the largest magnitude (mirror images in a symmetric
+    structure), the first, so that the sign does not hang on rounding."""
     order = np.argsort(lam)
     lam, vec = lam[order], vec[:, order]
     vec = vec / np.sqrt(np.einsum("ij,ij->j", vec, m_free @ vec))
-    big = np.argmax(np.abs(vec), axis=0)
+    mag = np.abs(vec)
+    big = np.argmax(mag >= (1.0 - 1e-6) * mag.max(axis=0), axis=0)
     vec *= np.sign(vec[big, np.arange(vec.shape[1])])
     freqs = np.sqrt(np.clip(lam, 0.0, None)) / (2.0 * np.pi)
     return freqs, np.ascontiguousarray(vec.T)
@@ -358,66 +440,75 @@ def arpack_modes(k_free: sp.spmatrix, m_free: sp.spmatrix, count: int, factor: F
 
 
 def block_lanczos(m_free: sp.spmatrix, count: int, factor: Factor, block: int | None = None,
-                  basis: int | None = None, tol: float = 1e-9, max_solves: int = 200, stats: dict | None = None):
+                  basis: int | None = None, tol: float = 1e-7, max_solves: int = 200, stats: dict | None = None):
     """Lowest ``count`` eigenpairs of K x = lam M x by block Lanczos on T = K^-1 M
     (self-adjoint in the M inner product), with full M-reorthogonalisation (twice)
     and thick restarts; ``factor`` = K's factorisation.
 
-    Each step solves one block of ``block`` right-hand sides (default count // 2 + 4,
-    at least 8); the basis holds at most ``basis`` vectors (default 3 count + 2 block),
-    memory n x basis x 8 bytes. Converged when every wanted Ritz pair has
-    ||T x - theta x||_M <= tol theta (eigenvalue error about tol^2). The start block
-    is fixed (seeded), so the result is deterministic.
+    Each step solves one block of ``block`` right-hand sides (default 8, count / 4
+    above 32 modes) and multiplies M once; the basis Q and M Q hold at most ``basis``
+    vectors each (default 2 count + 2 block; memory 2 n basis 8 bytes). Converged when
+    every wanted Ritz pair has ||T x - theta x||_M <= tol theta: the eigenvalue error
+    is then about tol^2 (frequencies to ~1e-14 at the default 1e-7), the vectors'
+    about tol / (relative gap). The start block is fixed (seeded): deterministic.
 
     Returns (lam (count,), vectors (n, count)), or (None, None) after a breakdown
     (the block lost rank) or ``max_solves`` blocks without convergence.
+    ``stats`` (a dict), if given, receives counts and seconds.
     """
+    start = time.perf_counter()
     n = m_free.shape[0]
-    p = int(block or max(8, count // 2 + 4))
-    mmax = max(int(basis or 3 * count + 2 * p), count + 2 * p)
+    p = int(block or max(8, count // 4))
+    mmax = max(int(basis or 2 * count + 2 * p), count + 2 * p)
     if mmax + p > n:
         return None, None
     q = np.empty((n, mmax + p), order="F")  # basis; its column blocks are contiguous
-    h = np.zeros((mmax + p, mmax + p))
+    mq = np.empty((n, mmax + p), order="F")  # M times the basis
+    h = np.zeros((mmax + p, mmax + p))  # Q^T M T Q, block Hessenberg
     w = np.random.default_rng(20240605).standard_normal((n, p))
-    w, mq, _ = _m_orthonormal(w, m_free @ w)
+    w, mw, _ = _m_orthonormal(w, m_free @ w)
     if w is None:
         return None, None
-    q[:, :p] = w
+    q[:, :p], mq[:, :p] = w, mw
     nk, nb = 0, p  # columns whose T image is in h; columns of the basis
+    clock = {"solve_s": 0.0, "mass_s": 0.0}
     solves = 0
     while solves < max_solves:
-        w = np.ascontiguousarray(factor.solve(mq))  # T q_block = K^-1 (M q_block)
+        t0 = time.perf_counter()
+        w = np.ascontiguousarray(factor.solve(mq[:, nk:nb]))  # T q_block = K^-1 (M q_block)
+        t1 = time.perf_counter()
         solves += 1
-        # classical Gram-Schmidt twice against the basis, in the M inner product
+        # classical Gram-Schmidt twice against the basis (M inner product via M Q)
+        c = mq[:, :nb].T @ w
+        w -= q[:, :nb] @ c
+        c2 = mq[:, :nb].T @ w
+        w -= q[:, :nb] @ c2
+        h[:nb, nk:nb] = c + c2
+        scale = float(np.sqrt(np.max(np.sum((c + c2) ** 2, axis=0))))  # M-norm of T q projected on Q
+        t2 = time.perf_counter()
         mw = m_free @ w
-        scale = float(np.sqrt(np.abs(np.diag(w.T @ mw)).max()))
-        basis_q = q[:, :nb]
-        c = basis_q.T @ mw
-        w -= basis_q @ c
-        mw = m_free @ w
-        c2 = basis_q.T @ mw
-        w -= basis_q @ c2
-        h[:nb, nk:nb] += c + c2
-        w, mq, r = _m_orthonormal(w, m_free @ w, scale)
+        clock["solve_s"] += t1 - t0
+        clock["mass_s"] += time.perf_counter() - t2
+        w, mw, r = _m_orthonormal(w, mw, scale)
         if w is None:
             return None, None
-        q[:, nb : nb + p] = w
+        q[:, nb : nb + p], mq[:, nb : nb + p] = w, mw
         h[nb : nb + p, nk:nb] = r
         nk, nb = nb, nb + p
-        hs = 0.5 * (h[:nk, :nk] + h[:nk, :nk].T)
-        theta, y = np.linalg.eigh(hs)
+        theta, y = np.linalg.eigh(0.5 * (h[:nk, :nk] + h[:nk, :nk].T))
         theta, y = theta[::-1], y[:, ::-1]  # largest theta = lowest lam first
         if nk >= count:
             resid = np.linalg.norm(h[nk:nb, :nk] @ y[:, :count], axis=0) / np.abs(theta[:count])
             if stats is not None:
-                stats.update(solves=solves, rhs=solves * p, basis=nb, block=p, max_resid=float(resid.max()))
+                stats.update(solves=solves, rhs=solves * p, basis=nb, block=p, max_resid=float(resid.max()),
+                             total_s=time.perf_counter() - start, **clock)
             if np.all(theta[:count] > 0) and np.all(resid <= tol):
                 return 1.0 / theta[:count], q[:, :nk] @ y[:, :count]
         if nb + p > mmax:  # thick restart: keep the best Ritz vectors and the last block
             keep = min(nk - p, count + p)
             q[:, :keep] = q[:, :nk] @ y[:, :keep]
-            q[:, keep : keep + p] = q[:, nk:nb]
+            mq[:, :keep] = mq[:, :nk] @ y[:, :keep]
+            q[:, keep : keep + p], mq[:, keep : keep + p] = q[:, nk:nb], mq[:, nk:nb]
             coupling = h[nk:nb, :nk] @ y[:, :keep]
             h[:] = 0.0
             h[:keep, :keep] = np.diag(theta[:keep])
@@ -430,7 +521,7 @@ def _m_orthonormal(w: np.ndarray, mw: np.ndarray, scale: float | None = None):
     """M-orthonormalise the block ``w`` (``mw`` = M w) by Cholesky QR, twice (the
     second pass on the transformed M w, no new product): (Q, M Q, R) with Q^T M Q = I
     and w = Q R. (None, None, None) where w has (numerically) lost rank (a pivot
-    of R below 1e-13 ``scale``)."""
+    of R below 1e-13 of ``scale``, the size of w before its projection, or of R)."""
     r_total = np.eye(w.shape[1])
     for it in range(2):
         g = w.T @ mw
@@ -439,7 +530,8 @@ def _m_orthonormal(w: np.ndarray, mw: np.ndarray, scale: float | None = None):
             r = np.linalg.cholesky(g).T
         except np.linalg.LinAlgError:
             return None, None, None
-        if it == 0 and scale is not None and np.abs(np.diag(r)).min() <= 1e-13 * scale:
+        d = np.abs(np.diag(r))
+        if it == 0 and d.min() <= 1e-13 * max(scale or 0.0, d.max()):
             return None, None, None
         r_inv = sla.solve_triangular(r, np.eye(len(r)))
         w, mw = w @ r_inv, mw @ r_inv

@@ -151,7 +151,7 @@ def _compute_operator(model, at: str, ids: np.ndarray) -> np.ndarray:
 
     backend.ensure()
     shells = model.shells
-    _, geom = model._shell_data("K")
+    _, geom = model.shell_element_data("K")
     pts = POINTS[at]
     ne = len(ids)
     op = np.zeros((ne, len(pts), 8, 24))
@@ -172,7 +172,7 @@ def _compute_operator(model, at: str, ids: np.ndarray) -> np.ndarray:
 
 def shell_frames(model) -> np.ndarray:
     """(ne, 3, 3) element frames, rows e1, e2, e3 in global axes."""
-    _, geom = model._shell_data("K")
+    _, geom = model.shell_element_data("K")
     g = layouts.SHELL_GEOM
     return np.ascontiguousarray(geom[:, g.e1x : g.e3z + 1]).reshape(-1, 3, 3)
 
@@ -310,8 +310,8 @@ def line_axial_rows(model, elements, kind: str = "truss") -> LinearRows:
 def line_forces(model, u) -> tuple[np.ndarray, bool]:
     """Section forces (k, n_lines, 2, 6) of beams then trusses, element axes."""
     batch, single = displacement_batch(model, u)
-    conn, up, _ = model._line_data()
-    ke = model._line_matrices("K")
+    conn, up, _ = model.line_element_data()
+    ke = model.line_element_matrices("K")
     out = np.zeros((len(batch), len(conn), 2, 6))
     if len(conn):
         backend.ensure()

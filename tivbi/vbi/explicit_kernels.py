@@ -1,35 +1,58 @@
 """Taichi kernels of the explicit (central-difference) bridge + vehicles step, f64.
 
-One launch of :func:`advance` runs up to ``substeps`` whole steps (unrolled at
-compile time); each step is three offloaded tasks:
+One launch of :func:`advance` runs one whole step as three offloaded tasks (four
+with selective mass scaling); the launch is prepared once
+(:func:`tivbi.fem.operator.prepared_launch`), so it costs a few microseconds:
 
 1. serial, tiny: the wheels (deck displacement, velocity and slope under each
-   wheel from a few DOFs), the tyre forces, the records (deck outputs, vehicle
-   DOFs, forces), the vehicle ODE (leapfrog, the same half kicks as the bridge),
-   and the tyre and spring forces applied to the bridge velocity as impulses;
+   wheel from a few DOFs), the tyre forces, the records (output rows, their
+   accelerations, vehicle DOFs and accelerations, forces), the vehicle ODE
+   (leapfrog, the same half kicks as the bridge), and the tyre and spring forces
+   applied to the bridge velocity as impulses;
 2. parallel over chunks (:mod:`tivbi.fem.renumber`): every element product adds
    ``-kick M^-1 K_e u_e`` straight into the velocity of the nodes interior to its
    chunk (results for chunk-boundary nodes go to slots), then the chunk's interior
    nodes drift, ``u += dt v``, and their max |u| is kept;
 3. parallel over blocks of boundary nodes: the slots are summed in a fixed order,
-   kick and drift as in 2.
+   kick and drift as in 2;
+4. (selective mass scaling only) serial over the scaled elements: the scaled
+   nodes' velocity change is corrected from the diagonal estimate to the solution
+   of M_s dv = dt r by a fixed number of Chebyshev iterations, and u with it.
 
 So a step streams the element data once and reads and writes u and v once: the
 K u product itself, plus the vector update folded into it. Nothing is allocated
-per step and no float atomics are used: the results do not depend on the thread
-count. With stiffness-proportional (Rayleigh beta) damping the elements need
-u + beta v of the previous half step, so the products then accumulate in a
-separate array and the tyre loads go through a node force array (``stiff``).
+per step and no float atomics are used (note that ``a[i] += x`` on an ndarray is
+an atomic add in Taichi, so the kernels spell additions out): the results do
+not depend on the thread count. With stiffness-proportional (Rayleigh beta)
+damping the elements need u + beta v of the previous half step, so the products
+then accumulate in a separate array and the tyre loads go through a node force
+array (``stiff``).
 
 The pools (one i32 ``ri`` and two f64 ``st`` (state), ``rf`` (run data) arrays,
-offsets in the ``R_*`` header of ``ri``) keep the argument count, and so the
-launch cost, small.
+offsets in the ``R_*`` header of ``ri``) keep the argument count small.
 """
 import taichi as ti
 
 from tivbi.fem.operator import (
-    CHUNK_ROW, H_BNODE, H_BPTR, H_CHUNKS, H_GEOM, H_KLOC, H_LCONN, H_LKE, H_LSLOT, H_NB, H_NC, H_SCONN, H_SSLOT,
-    LINE_COEFFS, SHELL, SHELL_COEFFS, SHELL_GEOM, line_product, shell_product,
+    CHUNK_ROW,
+    H_BNODE,
+    H_BPTR,
+    H_CHUNKS,
+    H_GEOM,
+    H_KLOC,
+    H_LCONN,
+    H_LKE,
+    H_LSLOT,
+    H_NB,
+    H_NC,
+    H_SCONN,
+    H_SSLOT,
+    LINE_COEFFS,
+    SHELL,
+    SHELL_COEFFS,
+    SHELL_GEOM,
+    line_product,
+    shell_product,
 )
 
 # ---- header of the run's i32 pool ``ri`` ----------------------------------------
@@ -37,7 +60,13 @@ from tivbi.fem.operator import (
  R_CDOF, R_ODOF, R_SPDOF, R_PREV,
  R_CON, R_HIST, R_HW, R_VEH, R_OW, R_SPK, R_DT, R_ALPHA, R_BETA,
  R_U, R_V, R_MINV, R_SLOT, R_ACC, R_FEXT, R_Y, R_YV, R_DYN, R_FORCE, R_RHS, R_YA, R_VSAVE, R_CMAX, R_BMAX,
- R_LEN) = range(39)
+ R_NS, R_NSE, R_SMSK, R_SNODE, R_SCONN, R_SCE, R_SML, R_SDINV, R_SCHEB, R_SVOLD, R_SX, R_SR, R_SD, R_SY, R_SMAX,
+ R_LEN) = range(54)
+# selective mass scaling (S: the nodes of the scaled elements; translations only):
+# R_NS nodes (ri[R_SNODE..] internal ids), R_NSE elements (ri[R_SCONN..] 4 S-local ids each),
+# rf: c_e (R_SCE), lumped mass (R_SML, 3 per node), 1 / diag(M_s) (R_SDINV; 0 at fixed DOFs),
+# Chebyshev centre and half width of the spectrum of diag(M_s)^-1 M_s (R_SCHEB);
+# st: v before the step (R_SVOLD), iterate, residual, direction, product (R_SX .. R_SY), max |u| (R_SMAX)
 # a history row (R_HW columns): deck outputs (R_NOUT), their accelerations (R_NOUT),
 # vehicle DOFs (R_NV), vehicle accelerations (R_NV), tyre forces (R_W)
 #: floats per wheel and step in the contact block of ``rf``: weights (4), slopes (4), road, rate
@@ -275,6 +304,75 @@ def element_pass(opi: ti.template(), kd: ti.template(), ri: ti.template(), st: t
     return m
 
 
+@ti.func
+def scaled_mass_product(ri: ti.template(), rf: ti.template(), st: ti.template(), src, dst):
+    """st[dst] = M_s st[src] on the scaled nodes' translations (3 per node):
+    M_lumped x + sum_e c_e (x_a - mean_e x), serially in element order."""
+    ns = ri[R_NS]
+    for q in range(3 * ns):
+        st[dst + q] = rf[ri[R_SML] + q] * st[src + q]
+    for e in range(ri[R_NSE]):
+        b = ri[R_SCONN] + 4 * e
+        ids = ti.Vector([ri[b + a] for a in ti.static(range(4))])
+        ce = rf[ri[R_SCE] + e]
+        for r in ti.static(range(3)):
+            mean = 0.0
+            for a in ti.static(range(4)):
+                mean += st[src + 3 * ids[a] + r]
+            mean *= 0.25
+            for a in ti.static(range(4)):
+                q = dst + 3 * ids[a] + r
+                st[q] = st[q] + ce * (st[src + 3 * ids[a] + r] - mean)
+
+
+@ti.func
+def scaled_mass_solve(ri: ti.template(), rf: ti.template(), st: ti.template(), damp, dt):
+    """The element passes gave the scaled nodes v = damp v_old + diag(M_s)^-1 kick r
+    (and drifted u with it); solve M_s dv = kick r instead, by R_SMSK Chebyshev
+    iterations preconditioned with diag(M_s) from that first (Jacobi) estimate, then
+    correct v and u. A fixed linear map: deterministic, no reductions."""
+    ns = ri[R_NS]
+    ox, orr, od, oy = ri[R_SX], ri[R_SR], ri[R_SD], ri[R_SY]
+    theta, delta = rf[ri[R_SCHEB]], rf[ri[R_SCHEB] + 1]
+    ou, ov, odinv = ri[R_U], ri[R_V], ri[R_SDINV]
+    for i in range(ns):
+        n = ri[ri[R_SNODE] + i]
+        for r in ti.static(range(3)):
+            st[ox + 3 * i + r] = st[ov + 6 * n + r] - damp * st[ri[R_SVOLD] + 3 * i + r]
+    scaled_mass_product(ri, rf, st, ox, oy)
+    for q in range(3 * ns):  # b = diag(M_s) x0 (x0 the Jacobi estimate), r = b - M_s x0
+        dinv = rf[odinv + q]
+        b = 0.0
+        if dinv > 0.0:
+            b = st[ox + q] / dinv
+        st[orr + q] = b - st[oy + q]
+        st[od + q] = dinv * st[orr + q] / theta
+    sigma = theta / delta
+    rho = 1.0 / sigma
+    for _ in range(ri[R_SMSK]):
+        for q in range(3 * ns):
+            st[ox + q] = st[ox + q] + st[od + q]
+        scaled_mass_product(ri, rf, st, od, oy)
+        rho1 = 1.0 / (2.0 * sigma - rho)
+        for q in range(3 * ns):
+            st[orr + q] = st[orr + q] - st[oy + q]
+            st[od + q] = rho1 * rho * st[od + q] + 2.0 * rho1 / delta * rf[odinv + q] * st[orr + q]
+        rho = rho1
+    m = 0.0
+    for i in range(ns):
+        n = ri[ri[R_SNODE] + i]
+        for r in ti.static(range(3)):
+            v = damp * st[ri[R_SVOLD] + 3 * i + r] + st[ox + 3 * i + r]
+            x = st[ou + 6 * n + r] + dt * (v - st[ov + 6 * n + r])
+            st[ov + 6 * n + r] = v
+            st[ou + 6 * n + r] = x
+            a = ti.abs(x)
+            if not (a < NOT_FINITE):
+                a = NOT_FINITE
+            m = ti.max(m, a)
+    st[ri[R_SMAX]] = ti.max(st[ri[R_SMAX]], m)
+
+
 @ti.kernel
 def advance(
     opi: ti.types.ndarray(dtype=ti.i32, ndim=1),
@@ -301,6 +399,9 @@ def advance(
                 wheel_forces(ri, rf, st, j)
                 record(ri, rf, st, j)
                 vehicle_step(ri, rf, st, j, dt)
+                for i in range(ri[R_NS]):  # selective mass scaling: v of the scaled nodes before the step
+                    for r in ti.static(range(3)):
+                        st[ri[R_SVOLD] + 3 * i + r] = st[ri[R_V] + 6 * ri[ri[R_SNODE] + i] + r]
                 bridge_loads(ri, rf, st, j, kick, 1.0 / (1.0 - kick * alpha), stiff)
         ti.loop_config(block_dim=1)
         for c in range(ti.select(s < ri[R_NSUB], opi[H_NC], 0)):
@@ -331,6 +432,14 @@ def advance(
                         acc[r] += st[osl + 6 * q + r]
                 m = ti.max(m, node_update(ri, st, n, acc, kick, damp, dt, stiff))
             st[ri[R_BMAX] + bb] = ti.max(st[ri[R_BMAX] + bb], m)
+        ti.loop_config(serialize=True)
+        for _ in range(ti.select(s < ri[R_NSUB] and ri[R_NS] > 0, 1, 0)):
+            j = ri[R_J0] + s
+            dt = rf[ri[R_DT]]
+            kick = dt
+            if j == 0:
+                kick = 0.5 * dt
+            scaled_mass_solve(ri, rf, st, 1.0 - kick * rf[ri[R_ALPHA]], dt)
 
 
 @ti.kernel
