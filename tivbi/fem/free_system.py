@@ -25,8 +25,9 @@ from tivbi.fem import solvers
 if TYPE_CHECKING:  # typing only: Model builds FreeSystem
     from tivbi.fem.model import Model
 
-#: columns of the multi-RHS solves of a flexibility block; memory n_free x this x 8 bytes
-FLEXIBILITY_CHUNK = 256
+#: columns of the multi-RHS solves of a flexibility block (backends without a Schur
+#: complement); memory n_free x this x 8 bytes
+FLEXIBILITY_CHUNK = 64
 
 
 class FreeSystem:
@@ -169,9 +170,10 @@ class FreeSystem:
     def flexibility(
         self, dofs: np.ndarray, k_coef: float = 1.0, m_coef: float = 0.0, lumped: bool = False
     ) -> np.ndarray:
-        """(k_coef K + m_coef M)^-1 at the free DOF numbers ``dofs`` (|S|, |S|), from
-        multi-RHS solves in chunks: memory O(factor + |S|^2 + n_free x chunk), never
-        n_free x |S|. Kept per DOF set and matrix."""
+        """(k_coef K + m_coef M)^-1 at the free DOF numbers ``dofs`` (|S|, |S|): with
+        PARDISO the inverse of the Schur complement on ``dofs`` (one factorisation, no
+        solves), else multi-RHS solves in chunks; memory O(factor + |S|^2 + n_free x
+        chunk), never n_free x |S|. Kept per DOF set and matrix (and in the store)."""
         dofs = np.asarray(dofs, dtype=np.int64)
         if dofs.size and (dofs.min() < 0 or dofs.max() >= self.n):
             raise InputError(f"flexibility: DOF numbers must lie in 0..{self.n - 1}")
@@ -180,15 +182,8 @@ class FreeSystem:
 
             def compute():
                 fac = self.factor(k_coef, m_coef, lumped)
-                out = np.zeros((len(dofs), len(dofs)))
-                with progress.bar(len(dofs), f"flexibility at {len(dofs)} wheel-path DOFs", unit="DOF") as bar:
-                    for start in range(0, len(dofs), FLEXIBILITY_CHUNK):
-                        cols = dofs[start : start + FLEXIBILITY_CHUNK]
-                        rhs = np.zeros((self.n, len(cols)))
-                        rhs[cols, np.arange(len(cols))] = 1.0
-                        out[:, start : start + len(cols)] = fac.solve(rhs)[dofs]
-                        bar.update(len(cols))
-                return {"flexibility": 0.5 * (out + out.T)}
+                with progress.phase(f"flexibility at {len(dofs)} wheel-path and output DOFs ({self.backend})"):
+                    return {"flexibility": solvers.inverse_block(fac, dofs, FLEXIBILITY_CHUNK)}
 
             digest = hashlib.sha1(np.asarray([k_coef, m_coef, float(lumped)]).tobytes() + key[0]).hexdigest()[:16]
             self._flex[key] = self._stored(f"flexibility-{digest}", compute)["flexibility"]
