@@ -92,7 +92,7 @@ def _girder_setup(model, deck, case, steps, stable):
 def girder():
     """The default mesh (h = 0.5 m), a truck at 120 km/h whose front axle rolls onto
     the deck during 400 steps of 0.8 x the stable step, 3D grade A road."""
-    case = presets.case("paper", speed_kmh=120, fields={"analysis.approach_m": 0.05})
+    case = presets.case("paper", h=0.5, speed_kmh=120, fields={"analysis.approach_m": 0.05})
     bridge = bridge_of(case.bridge)
     system = bridge.model.system()
     stable = explicit.stable_step_s(system, safety=1.0)

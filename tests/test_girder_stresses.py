@@ -13,7 +13,7 @@ SPAN = 30.0
 
 
 def _static_truck(variant):
-    c = case("paper", variant=variant)
+    c = case("paper", h=0.5, variant=variant)
     bridge = bridge_of(c.bridge)
     model, deck = bridge.model, bridge.deck
     truck = load_vehicle("truck-3d-table4")

@@ -73,17 +73,19 @@ def test_backends_agree_on_10_lowest_frequencies_to_1e8_and_vectors_to_1e6(syste
         assert np.max(np.abs(v - vref)) < 1e-6 * np.max(np.abs(vref)), name
 
 
-def test_block_lanczos_matches_arpack_frequencies_to_1e10(systems):
+def test_block_lanczos_and_default_modes_match_arpack_at_machine_precision_to_1e10(systems):
     system = systems[solvers.backend_names()[0]]
     k, m = system.stiffness, system.mass()
-    assert system.n >= solvers.BLOCK_LANCZOS_MIN_DOF  # lowest_modes takes the block path here
-    lam_a, vec_a = solvers.arpack_modes(k, m, 12, system.factor())
+    lam_a, vec_a = solvers.arpack_modes(k, m, 12, system.factor())  # tol 0: machine precision
     f_a, v_a = solvers._normalised(lam_a, vec_a, m)
-    f_b, v_b = solvers.lowest_modes(k, m, 12, system.factor())
+    f_b, v_b = solvers.lowest_modes(k, m, 12, system.factor(), method="block")
     assert np.max(np.abs(f_b / f_a - 1)) < 1e-10
     assert np.max(np.abs(v_b - v_a)) < 1e-6 * np.max(np.abs(v_a))
+    f_l, v_l = solvers.lowest_modes(k, m, 12, system.factor())  # the default: ARPACK, tol 1e-10
+    assert np.max(np.abs(f_l / f_a - 1)) < 1e-10
+    assert np.max(np.abs(v_l - v_a)) < 1e-6 * np.max(np.abs(v_a))
     # the result is deterministic (fixed start block)
-    f_c, v_c = solvers.lowest_modes(k, m, 12, system.factor())
+    f_c, v_c = solvers.lowest_modes(k, m, 12, system.factor(), method="block")
     assert np.array_equal(f_b, f_c) and np.array_equal(v_b, v_c)
 
 

@@ -25,7 +25,7 @@ def test_the_layer_check_sees_function_level_imports_going_up():
 
 @pytest.fixture(scope="module")
 def girder():
-    return presets.bridge("paper", h=1.0)
+    return presets.bridge("paper", h=0.5)  # the default mesh
 
 
 def test_flexibility_block_equals_columns_of_the_dense_inverse_to_1e_12(girder):
@@ -62,7 +62,7 @@ def test_store_gives_another_process_the_very_same_modes_and_flexibility(tmp_pat
     fa, va = a.modes(6)
     dofs = np.arange(0, 600, 7)
     flex_a = a.flexibility(dofs)
-    b = presets.bridge("paper", h=1.0).system()  # a fresh model, as in another worker
+    b = presets.bridge("paper", h=0.5).system()  # a fresh model, as in another worker
     b.attach_store(tmp_path)
     fb, vb = b.modes(6)
     assert np.array_equal(fa, fb) and np.array_equal(va, vb)

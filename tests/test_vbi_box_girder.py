@@ -14,6 +14,7 @@ from tivbi.vbi import DeckSurface
 def runs():
     case = presets.case(
         "paper",
+        h=0.5,
         speed_kmh=60,
         grade="B",
         tracks="3d",
@@ -43,7 +44,7 @@ def test_box_girder_static_reference_is_the_same_for_every_method_and_near_the_d
 
 
 def test_shell_deck_deflection_is_continuous_on_and_between_node_lines():
-    case = presets.case("paper")
+    case = presets.case("paper", h=0.5)
     b = bridge_of(case.bridge)
     model, deck = b.model, b.deck
     top = np.flatnonzero(np.array(model.shells.tags) == "top")
@@ -87,7 +88,7 @@ def damped_runs():
     they pass from element to element (their consistent loads have kinks at the
     element edges): on the bottom slab's bottom fibre it is 5.6 % of the peak even at
     10 km/h, numerical noise that the modal method filters out above its cut-off."""
-    case = presets.case("paper", damping_ratio=0.02, fields={"analysis.approach_m": 3.0})
+    case = presets.case("paper", h=0.5, damping_ratio=0.02, fields={"analysis.approach_m": 3.0})
     return {m: simulate_case(case, m) for m in ("modal", "implicit")}
 
 

@@ -1,0 +1,25 @@
+"""One coupled run on every installed sparse solver backend: the same histories."""
+import numpy as np
+import pytest
+
+from tivbi.fem import solvers
+from tivbi.pipeline import forget_bridges, simulate_case
+from tivbi.presets import case
+
+
+@pytest.mark.skipif(len(solvers.backend_names()) < 2, reason="only one sparse solver backend installed")
+def test_backends_agree_on_a_coupled_box_girder_run_to_1e_6(monkeypatch):
+    c = case("paper", h=1.0, speed_kmh=120)
+    runs = {}
+    for name in solvers.backend_names():
+        monkeypatch.setenv("TIVBI_SOLVER", name)
+        forget_bridges()
+        runs[name] = simulate_case(c, "modal")
+        assert runs[name].info["solver"] == name
+    forget_bridges()
+    ref = runs["superlu"]
+    for name, r in runs.items():
+        scale = np.abs(ref.midspan_deflection_m).max()
+        assert np.abs(r.midspan_deflection_m - ref.midspan_deflection_m).max() <= 1e-6 * scale, name
+        s = np.abs(ref.stresses).max(axis=0)
+        assert (np.abs(r.stresses - ref.stresses).max(axis=0) <= 1e-6 * s).all(), name
