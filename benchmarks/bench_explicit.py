@@ -9,6 +9,7 @@ on one machine; every time is the best of several repeats, wall clock and CPU
 time of the process (the machine is shared: the CPU time shows how much of the
 wall time was spent computing).
 """
+
 from __future__ import annotations
 
 import argparse
@@ -73,8 +74,9 @@ def stepper(system, deck, case, n_steps, stable, precision="f64", renumber=True)
     t = 0.8 * stable * np.arange(n_steps + 1)
     contact = contact_history(deck, traffic, _roads(case, traffic), t)
     outputs = deck.points(np.array([15.0]), np.array([0.0]))
-    bridge = explicit.ExplicitBridge(system, outputs, (0.0, 0.0), stable, state_every=0, precision=precision,
-                                     renumber=renumber)
+    bridge = explicit.ExplicitBridge(
+        system, outputs, (0.0, 0.0), stable, state_every=0, precision=precision, renumber=renumber
+    )
     op = bridge.operator()
     run = explicit._Run(bridge, contact, op)
     launch = run.launcher(op)
@@ -114,11 +116,18 @@ def size_row(h: float, steps: int) -> dict:
     reps = 40 if n * 6 < 100_000 else 8
     old = model.stiffness_operator()
     old.apply(u)
-    r = dict(h_m=h, n_dof=6 * n, elements=len(model.shells) + len(model.line_element_data()[0]), build_s=build_s,
-             operator_build_s=op_s, chunks=op.n_chunks, boundary_node_fraction=len(part.boundary) / n,
-             bandwidth_user=bandwidth([model.shells.connectivity]),
-             bandwidth_rcm=rcm_bandwidth(model),
-             bandwidth_chunked=bandwidth([model.shells.connectivity], part.rank))
+    r = dict(
+        h_m=h,
+        n_dof=6 * n,
+        elements=len(model.shells) + len(model.line_element_data()[0]),
+        build_s=build_s,
+        operator_build_s=op_s,
+        chunks=op.n_chunks,
+        boundary_node_fraction=len(part.boundary) / n,
+        bandwidth_user=bandwidth([model.shells.connectivity]),
+        bandwidth_rcm=rcm_bandwidth(model),
+        bandwidth_chunked=bandwidth([model.shells.connectivity], part.rank),
+    )
     internal = prepared_launch(_chunked_apply, op.opi, op.kd, op.aux, u, y, op.slots)
     plain = model.stiffness_operator(renumber=False)
     internal_user = prepared_launch(_chunked_apply, plain.opi, plain.kd, plain.aux, u, y, plain.slots)
@@ -128,9 +137,16 @@ def size_row(h: float, steps: int) -> dict:
     r["stable_dt_s"] = stable
     one, contact, outputs, bridge = stepper(system, deck, case, steps, stable)
     one()
-    times = interleaved(dict(ku=(internal, reps), step=(one, reps), floor=(floor_reader(r["bytes"]), reps),
-                             ku_user_order=(internal_user, reps), ku_public=(lambda: op.apply(u), max(reps // 4, 2)),
-                             ku_old=(lambda: old.apply(u), max(reps // 4, 2))))
+    times = interleaved(
+        dict(
+            ku=(internal, reps),
+            step=(one, reps),
+            floor=(floor_reader(r["bytes"]), reps),
+            ku_user_order=(internal_user, reps),
+            ku_public=(lambda: op.apply(u), max(reps // 4, 2)),
+            ku_old=(lambda: old.apply(u), max(reps // 4, 2)),
+        )
+    )
     r.update(times)
     t0 = time.perf_counter()
     explicit.integrate(bridge, contact)
@@ -143,11 +159,13 @@ def size_row(h: float, steps: int) -> dict:
     r["ku_over_floor_cpu"] = r["ku"]["cpu_ms"] / r["floor"]["cpu_ms"]
     if h <= 0.5:
         r["stable_report"] = explicit.stable_step_report(system).table()
-    print(f"h {h:6.4f}  {6 * n:8d} DOF  K u {r['ku']['wall_ms']:.3f} ms (floor {r['floor']['wall_ms']:.3f}, "
-          f"x{r['ku_over_floor_wall']:.2f}; old {r['ku_old']['wall_ms']:.3f}; user order "
-          f"{r['ku_user_order']['wall_ms']:.3f})  step {r['step']['wall_ms']:.3f} ms "
-          f"(x{r['step_over_ku_wall']:.3f} K u)",
-          flush=True)
+    print(
+        f"h {h:6.4f}  {6 * n:8d} DOF  K u {r['ku']['wall_ms']:.3f} ms (floor {r['floor']['wall_ms']:.3f}, "
+        f"x{r['ku_over_floor_wall']:.2f}; old {r['ku_old']['wall_ms']:.3f}; user order "
+        f"{r['ku_user_order']['wall_ms']:.3f})  step {r['step']['wall_ms']:.3f} ms "
+        f"(x{r['step_over_ku_wall']:.3f} K u)",
+        flush=True,
+    )
     return r
 
 
@@ -167,12 +185,22 @@ def shuffled_check(h: float = 0.125) -> dict:
     cases = {name: (prepared_launch(_chunked_apply, o.opi, o.kd, o.aux, u, y, o.slots), 8) for name, o in ops.items()}
     cases["old"] = (lambda: twin.stiffness_operator().apply(u), 3)
     t = interleaved(cases)
-    out = dict(h_m=h, n_dof=6 * twin.n_nodes, bandwidth_user=bandwidth([twin.shells.connectivity]),
-               bandwidth_rcm=rcm_bandwidth(twin), ku_renumbered=t["renumbered"], ku_user_order=t["user"],
-               ku_old=t["old"], boundary_user=len(ops["user"].partition.boundary) / twin.n_nodes,
-               boundary_renumbered=len(ops["renumbered"].partition.boundary) / twin.n_nodes)
-    print(f"shuffled h {h}: K u renumbered {t['renumbered']['wall_ms']:.2f} ms, user order {t['user']['wall_ms']:.2f} "
-          f"ms, old {t['old']['wall_ms']:.2f} ms", flush=True)
+    out = dict(
+        h_m=h,
+        n_dof=6 * twin.n_nodes,
+        bandwidth_user=bandwidth([twin.shells.connectivity]),
+        bandwidth_rcm=rcm_bandwidth(twin),
+        ku_renumbered=t["renumbered"],
+        ku_user_order=t["user"],
+        ku_old=t["old"],
+        boundary_user=len(ops["user"].partition.boundary) / twin.n_nodes,
+        boundary_renumbered=len(ops["renumbered"].partition.boundary) / twin.n_nodes,
+    )
+    print(
+        f"shuffled h {h}: K u renumbered {t['renumbered']['wall_ms']:.2f} ms, user order {t['user']['wall_ms']:.2f} "
+        f"ms, old {t['old']['wall_ms']:.2f} ms",
+        flush=True,
+    )
     return out
 
 
@@ -191,26 +219,42 @@ def float32_check(h: float, steps: int) -> dict:
     u = np.random.default_rng(0).standard_normal((model.n_nodes, 6))
     y = np.zeros_like(u)
     reps = 20
-    tt = interleaved(dict(f64=(prepared_launch(_chunked_apply, op64.opi, op64.kd, op64.aux, u, y, op64.slots), reps),
-                          f32=(prepared_launch(_chunked_apply, op32.opi, op32.kd, op32.aux, u, y, op32.slots), reps)))
+    tt = interleaved(
+        dict(
+            f64=(prepared_launch(_chunked_apply, op64.opi, op64.kd, op64.aux, u, y, op64.slots), reps),
+            f32=(prepared_launch(_chunked_apply, op32.opi, op32.kd, op32.aux, u, y, op32.slots), reps),
+        )
+    )
     t64, t32 = tt["f64"], tt["f32"]
     traffic = traffic_of(case, deck.x_range_m)
     t = 0.8 * stable * np.arange(steps + 1)
     contact = contact_history(deck, traffic, _roads(case, traffic), t)
     outputs = deck.points(np.array([15.0, 5.0]), np.array([0.0, 0.0]))
-    hist = {p: explicit.integrate(explicit.ExplicitBridge(system, outputs, (0.0, 0.0), stable, state_every=0,
-                                                          precision=p), contact) for p in ("f64", "f32")}
+    hist = {
+        p: explicit.integrate(
+            explicit.ExplicitBridge(system, outputs, (0.0, 0.0), stable, state_every=0, precision=p), contact
+        )
+        for p in ("f64", "f32")
+    }
     d64, d32 = hist["f64"].deck_m, hist["f32"].deck_m
-    out = dict(h_m=h, ku_static_field_rel_err=float(np.abs(k32 - k64).max() / np.abs(k64).max()),
-               ku_static_field_rel_err_free=float(np.abs((k32 - k64) * system.free_mask()).max()
-                                                  / np.abs(loads).max()),
-               ku_f64=t64, ku_f32=t32, steps=steps,
-               deck_history_rel_err=float(np.abs(d32 - d64).max() / np.abs(d64).max()),
-               force_history_rel_err=float(np.abs(hist["f32"].force_n - hist["f64"].force_n).max()
-                                           / np.abs(hist["f64"].force_n).max()))
-    print(f"f32 h {h}: K u(static) err {out['ku_static_field_rel_err']:.2e} (residual vs load "
-          f"{out['ku_static_field_rel_err_free']:.2e}), deck history err {out['deck_history_rel_err']:.2e}, "
-          f"K u {t32['wall_ms']:.3f} vs {t64['wall_ms']:.3f} ms", flush=True)
+    out = dict(
+        h_m=h,
+        ku_static_field_rel_err=float(np.abs(k32 - k64).max() / np.abs(k64).max()),
+        ku_static_field_rel_err_free=float(np.abs((k32 - k64) * system.free_mask()).max() / np.abs(loads).max()),
+        ku_f64=t64,
+        ku_f32=t32,
+        steps=steps,
+        deck_history_rel_err=float(np.abs(d32 - d64).max() / np.abs(d64).max()),
+        force_history_rel_err=float(
+            np.abs(hist["f32"].force_n - hist["f64"].force_n).max() / np.abs(hist["f64"].force_n).max()
+        ),
+    )
+    print(
+        f"f32 h {h}: K u(static) err {out['ku_static_field_rel_err']:.2e} (residual vs load "
+        f"{out['ku_static_field_rel_err_free']:.2e}), deck history err {out['deck_history_rel_err']:.2e}, "
+        f"K u {t32['wall_ms']:.3f} vs {t64['wall_ms']:.3f} ms",
+        flush=True,
+    )
     return out
 
 
@@ -293,16 +337,30 @@ def mass_scaling_check(h: float = 0.5) -> dict:
         runs[name] = dict(run=run, launch=run.launcher(op), contact=contact, bridge=bridge, t=t)
     per = interleaved({name: (stepping(r), 100) for name, r in runs.items()}, rounds=7)
     full = alternate_full_runs(runs)
-    out = dict(h_m=h, beta=1.0, parts=["web"], iterations=6, stable_lumped_s=st_l, stable_scaled_s=st_s,
-               step_gain=st_s / st_l, freq_lumped_hz=freqs["lumped"].tolist(), freq_max_rel_dev=float(dev.max()),
-               step_ms_lumped=per["lumped"]["wall_ms"], step_ms_scaled=per["scaled"]["wall_ms"],
-               full=full, peak_rel_diff=full["scaled"]["peak_mm"] / full["lumped"]["peak_mm"] - 1,
-               wall_gain=full["lumped"]["wall_s"] / full["scaled"]["wall_s"])
-    print(f"SMS h {h}: step x{out['step_gain']:.3f}, 20 freqs within {100 * out['freq_max_rel_dev']:.3f} %, "
-          f"step {out['step_ms_scaled']:.3f} vs {out['step_ms_lumped']:.3f} ms, default case peak "
-          f"{full['scaled']['peak_mm']:.4f} vs {full['lumped']['peak_mm']:.4f} mm "
-          f"({100 * out['peak_rel_diff']:+.3f} %), "
-          f"wall {full['scaled']['wall_s']:.1f} vs {full['lumped']['wall_s']:.1f} s", flush=True)
+    out = dict(
+        h_m=h,
+        beta=1.0,
+        parts=["web"],
+        iterations=6,
+        stable_lumped_s=st_l,
+        stable_scaled_s=st_s,
+        step_gain=st_s / st_l,
+        freq_lumped_hz=freqs["lumped"].tolist(),
+        freq_max_rel_dev=float(dev.max()),
+        step_ms_lumped=per["lumped"]["wall_ms"],
+        step_ms_scaled=per["scaled"]["wall_ms"],
+        full=full,
+        peak_rel_diff=full["scaled"]["peak_mm"] / full["lumped"]["peak_mm"] - 1,
+        wall_gain=full["lumped"]["wall_s"] / full["scaled"]["wall_s"],
+    )
+    print(
+        f"SMS h {h}: step x{out['step_gain']:.3f}, 20 freqs within {100 * out['freq_max_rel_dev']:.3f} %, "
+        f"step {out['step_ms_scaled']:.3f} vs {out['step_ms_lumped']:.3f} ms, default case peak "
+        f"{full['scaled']['peak_mm']:.4f} vs {full['lumped']['peak_mm']:.4f} mm "
+        f"({100 * out['peak_rel_diff']:+.3f} %), "
+        f"wall {full['scaled']['wall_s']:.1f} vs {full['lumped']['wall_s']:.1f} s",
+        flush=True,
+    )
     return out
 
 
@@ -333,14 +391,29 @@ def dense_default_case(steps: int) -> dict:
     explicit.integrate(bridge, contact)
     wall, cpu = time.perf_counter() - t0, time.process_time() - c0
     per_step = wall / steps
-    out = dict(h_m=0.0625, n_dof=6 * model.n_nodes, build_s=build_s, stable_step_s=stable_s, stable_dt_s=stable,
-               dt_s=float(grid[1] - grid[0]), n_steps_full=n_total, steps_timed=steps, timed_wall_s=wall,
-               timed_cpu_s=cpu, operator_build_s=op_s, contact_s_for_timed=contact_s,
-               step_ms=1e3 * per_step, extrapolated_integration_s=per_step * n_total,
-               extrapolated_total_s=build_s + stable_s + op_s + per_step * n_total)
-    print(f"dense default case: {out['n_dof']} DOF, {n_total} steps of {out['dt_s']:.3e} s; {steps} steps took "
-          f"{wall:.1f} s ({1e3 * per_step:.2f} ms/step) -> full run {out['extrapolated_integration_s'] / 60:.1f} min "
-          f"of integration", flush=True)
+    out = dict(
+        h_m=0.0625,
+        n_dof=6 * model.n_nodes,
+        build_s=build_s,
+        stable_step_s=stable_s,
+        stable_dt_s=stable,
+        dt_s=float(grid[1] - grid[0]),
+        n_steps_full=n_total,
+        steps_timed=steps,
+        timed_wall_s=wall,
+        timed_cpu_s=cpu,
+        operator_build_s=op_s,
+        contact_s_for_timed=contact_s,
+        step_ms=1e3 * per_step,
+        extrapolated_integration_s=per_step * n_total,
+        extrapolated_total_s=build_s + stable_s + op_s + per_step * n_total,
+    )
+    print(
+        f"dense default case: {out['n_dof']} DOF, {n_total} steps of {out['dt_s']:.3e} s; {steps} steps took "
+        f"{wall:.1f} s ({1e3 * per_step:.2f} ms/step) -> full run {out['extrapolated_integration_s'] / 60:.1f} min "
+        f"of integration",
+        flush=True,
+    )
     return out
 
 
@@ -355,30 +428,57 @@ def main() -> None:
     parser.add_argument("--only-shuffled", action="store_true", help="only the randomly numbered girder (merged)")
     args = parser.parse_args()
     backend.ensure()
-    meta = dict(machine=platform.node(), processor=platform.processor(), cores=os.cpu_count(), arch=backend.arch(),
-                threads=os.environ.get("TIVBI_THREADS", "all"), command="python benchmarks/bench_explicit.py",
-                date=time.strftime("%Y-%m-%d %H:%M"), load_average_start=os.getloadavg())
+    meta = dict(
+        machine=platform.node(),
+        processor=platform.processor(),
+        cores=os.cpu_count(),
+        arch=backend.arch(),
+        threads=os.environ.get("TIVBI_THREADS", "all"),
+        command="python benchmarks/bench_explicit.py",
+        date=time.strftime("%Y-%m-%d %H:%M"),
+        load_average_start=os.getloadavg(),
+    )
     if args.report_only:  # rewrite explicit.md from explicit.json (after editing the report layout)
         old = json.loads((RESULTS / "explicit.json").read_text())
-        (RESULTS / "explicit.md").write_text(report(old["meta"], old["sizes"], old["float32"], old.get("dense"),
-                                                    old.get("mass_scaling"), old.get("shuffled")))
+        (RESULTS / "explicit.md").write_text(
+            report(
+                old["meta"],
+                old["sizes"],
+                old["float32"],
+                old.get("dense"),
+                old.get("mass_scaling"),
+                old.get("shuffled"),
+            )
+        )
         return
     if args.only_shuffled:
         old = json.loads((RESULTS / "explicit.json").read_text())
         old["shuffled"] = shuffled_check(0.125)
         (RESULTS / "explicit.json").write_text(json.dumps(old, indent=2, default=float))
-        (RESULTS / "explicit.md").write_text(report(old["meta"], old["sizes"], old["float32"], old.get("dense"),
-                                                    old.get("mass_scaling"), old["shuffled"]))
+        (RESULTS / "explicit.md").write_text(
+            report(
+                old["meta"], old["sizes"], old["float32"], old.get("dense"), old.get("mass_scaling"), old["shuffled"]
+            )
+        )
         return
     if args.only_dense:
         old = json.loads((RESULTS / "explicit.json").read_text()) if (RESULTS / "explicit.json").exists() else {}
         dense = dense_default_case(args.dense_steps)
         old["dense"] = dense
-        old.setdefault("meta", meta)["dense_run"] = dict(date=time.strftime("%Y-%m-%d %H:%M"),
-                                                          load_average_end=os.getloadavg())
+        old.setdefault("meta", meta)["dense_run"] = dict(
+            date=time.strftime("%Y-%m-%d %H:%M"), load_average_end=os.getloadavg()
+        )
         (RESULTS / "explicit.json").write_text(json.dumps(old, indent=2, default=float))
-        (RESULTS / "explicit.md").write_text(report(old["meta"], old.get("sizes", []), old.get("float32", []),
-                                                    dense, old.get("mass_scaling"), old.get("shuffled")))
+        (RESULTS / "explicit.md").write_text(
+            report(
+                old["meta"],
+                old.get("sizes", []),
+                old.get("float32", []),
+                dense,
+                old.get("mass_scaling"),
+                old.get("shuffled"),
+            )
+        )
         return
     rows = []
     for h in args.sizes:
@@ -398,90 +498,135 @@ def main() -> None:
     meta["load_average_end"] = os.getloadavg()
     RESULTS.mkdir(parents=True, exist_ok=True)
     shuffled = shuffled_check(0.125)
-    (RESULTS / "explicit.json").write_text(json.dumps(dict(meta=meta, sizes=rows, float32=f32, mass_scaling=sms,
-                                                           shuffled=shuffled, dense=dense), indent=2, default=float))
+    (RESULTS / "explicit.json").write_text(
+        json.dumps(
+            dict(meta=meta, sizes=rows, float32=f32, mass_scaling=sms, shuffled=shuffled, dense=dense),
+            indent=2,
+            default=float,
+        )
+    )
     (RESULTS / "explicit.md").write_text(report(meta, rows, f32, dense, sms, shuffled))
 
 
 def report(meta, rows, f32, dense, sms=None, shuffled=None) -> str:
     la0 = ", ".join(f"{x:.1f}" for x in meta["load_average_start"])
     la1 = ", ".join(f"{x:.1f}" for x in meta["load_average_end"])
-    lines = ["# Explicit integration: K u at the memory-traffic floor, fused steps", "",
-             f"{meta['date']}, {meta['cores']} cores, Taichi arch {meta['arch']}, threads {meta['threads']}; "
-             f"`{meta['command']}`; load average at start {la0}, at end {la1} (a shared machine: "
-             "wall times are the best of 9 interleaved rounds, CPU = process time, both threads summed; CPU close "
-             "to wall means the two threads together got about one core).", "",
-             "K u of the paper girder (chunked, RCM-renumbered, one pass over the element data) against the "
-             "floor, a NumPy read (`a.sum()`) of the bytes one product must move (element coefficients, "
-             "connectivity and slot maps, u read, y written); `old`: the previous two-kernel ElementOperator; "
-             "`public`: `apply()` with the permutations to and from the user numbering; `user order`: the same "
-             "chunked kernel without renumbering. Times in ms, wall (CPU).", "",
-             "Bandwidth: largest node-number difference inside an element, user order / RCM / the chunked "
-             "internal order (sorted by chunk, so its bandwidth is larger: what counts there is that a chunk's "
-             "nodes are contiguous).", "",
-             "| h (m) | DOF | chunks | boundary nodes | bandwidth | floor | K u | K u / floor | "
-             "K u user order | public | old | explicit step | step / K u |",
-             "|---:|---:|---:|---:|---|---:|---:|---:|---:|---:|---:|---:|---:|"]
+    lines = [
+        "# Explicit integration: K u at the memory-traffic floor, fused steps",
+        "",
+        f"{meta['date']}, {meta['cores']} cores, Taichi arch {meta['arch']}, threads {meta['threads']}; "
+        f"`{meta['command']}`; load average at start {la0}, at end {la1} (a shared machine: "
+        "wall times are the best of 9 interleaved rounds, CPU = process time, both threads summed; CPU close "
+        "to wall means the two threads together got about one core).",
+        "",
+        "K u of the paper girder (chunked, RCM-renumbered, one pass over the element data) against the "
+        "floor, a NumPy read (`a.sum()`) of the bytes one product must move (element coefficients, "
+        "connectivity and slot maps, u read, y written); `old`: the previous two-kernel ElementOperator; "
+        "`public`: `apply()` with the permutations to and from the user numbering; `user order`: the same "
+        "chunked kernel without renumbering. Times in ms, wall (CPU).",
+        "",
+        "Bandwidth: largest node-number difference inside an element, user order / RCM / the chunked "
+        "internal order (sorted by chunk, so its bandwidth is larger: what counts there is that a chunk's "
+        "nodes are contiguous).",
+        "",
+        "| h (m) | DOF | chunks | boundary nodes | bandwidth | floor | K u | K u / floor | "
+        "K u user order | public | old | explicit step | step / K u |",
+        "|---:|---:|---:|---:|---|---:|---:|---:|---:|---:|---:|---:|---:|",
+    ]
     for r in rows:
+
         def f(k):
             return f"{r[k]['wall_ms']:.3f} ({r[k]['cpu_ms']:.3f})"
+
         lines.append(
             f"| {r['h_m']} | {r['n_dof']} | {r['chunks']} | {100 * r['boundary_node_fraction']:.0f} % | "
             f"{r['bandwidth_user']} / {r['bandwidth_rcm']} / {r.get('bandwidth_chunked', '-')} | {f('floor')} | "
             f"{f('ku')} | "
             f"{r['ku_over_floor_wall']:.2f} ({r['ku_over_floor_cpu']:.2f}) | {f('ku_user_order')} | {f('ku_public')} | "
-            f"{f('ku_old')} | {f('step')} | {r['step_over_ku_wall']:.3f} ({r['step_over_ku_cpu']:.3f}) |")
+            f"{f('ku_old')} | {f('step')} | {r['step_over_ku_wall']:.3f} ({r['step_over_ku_cpu']:.3f}) |"
+        )
     big = [r for r in rows if r["n_dof"] >= 350_000]
     mid = [r for r in rows if r["n_dof"] >= 88_000]
     small = [r for r in rows if r["n_dof"] < 88_000]
-    lines += ["", "Against the targets (this run): girder K u <= 1.5 x floor at >= 355 k DOF: "
-              + ", ".join(f"{r['ku_over_floor_wall']:.2f}" for r in big)
-              + "; step <= 1.05 x K u at >= 88 k DOF: " + ", ".join(f"{r['step_over_ku_wall']:.3f}" for r in mid)
-              + "; step <= 1.15 x K u at 23 k DOF: " + ", ".join(f"{r['step_over_ku_wall']:.3f}" for r in small)
-              + (f"; dense default case <= 40 min: {dense['extrapolated_total_s'] / 60:.0f} min (extrapolated)"
-                 if dense else "") + "."]
+    lines += [
+        "",
+        "Against the targets (this run): girder K u <= 1.5 x floor at >= 355 k DOF: "
+        + ", ".join(f"{r['ku_over_floor_wall']:.2f}" for r in big)
+        + "; step <= 1.05 x K u at >= 88 k DOF: "
+        + ", ".join(f"{r['step_over_ku_wall']:.3f}" for r in mid)
+        + "; step <= 1.15 x K u at 23 k DOF: "
+        + ", ".join(f"{r['step_over_ku_wall']:.3f}" for r in small)
+        + (
+            f"; dense default case <= 40 min: {dense['extrapolated_total_s'] / 60:.0f} min (extrapolated)"
+            if dense
+            else ""
+        )
+        + ".",
+    ]
     if shuffled:
         sh = shuffled
-        lines += ["", f"The same girder (h = {sh['h_m']} m, {sh['n_dof']} DOF) with its nodes numbered at random "
-                  f"(bandwidth {sh['bandwidth_user']}; RCM {sh['bandwidth_rcm']}): K u "
-                  f"{sh['ku_renumbered']['wall_ms']:.2f} ms renumbered, {sh['ku_user_order']['wall_ms']:.2f} ms in "
-                  f"the random order (chunk-boundary nodes {100 * sh['boundary_user']:.0f} % instead of "
-                  f"{100 * sh['boundary_renumbered']:.0f} %), {sh['ku_old']['wall_ms']:.2f} ms with the old "
-                  "operator (CPU times: "
-                  f"{sh['ku_renumbered']['cpu_ms']:.2f} / {sh['ku_user_order']['cpu_ms']:.2f} / "
-                  f"{sh['ku_old']['cpu_ms']:.2f} ms)."]
-    lines += ["", "Float32 element coefficients (accumulation in f64):", "",
-              "| h (m) | K u f64 (ms) | K u f32 (ms) | K u error on a static deflection field | "
-              "coupled deck history error (steps) |", "|---:|---:|---:|---:|---:|"]
+        lines += [
+            "",
+            f"The same girder (h = {sh['h_m']} m, {sh['n_dof']} DOF) with its nodes numbered at random "
+            f"(bandwidth {sh['bandwidth_user']}; RCM {sh['bandwidth_rcm']}): K u "
+            f"{sh['ku_renumbered']['wall_ms']:.2f} ms renumbered, {sh['ku_user_order']['wall_ms']:.2f} ms in "
+            f"the random order (chunk-boundary nodes {100 * sh['boundary_user']:.0f} % instead of "
+            f"{100 * sh['boundary_renumbered']:.0f} %), {sh['ku_old']['wall_ms']:.2f} ms with the old "
+            "operator (CPU times: "
+            f"{sh['ku_renumbered']['cpu_ms']:.2f} / {sh['ku_user_order']['cpu_ms']:.2f} / "
+            f"{sh['ku_old']['cpu_ms']:.2f} ms).",
+        ]
+    lines += [
+        "",
+        "Float32 element coefficients (accumulation in f64):",
+        "",
+        "| h (m) | K u f64 (ms) | K u f32 (ms) | K u error on a static deflection field | "
+        "coupled deck history error (steps) |",
+        "|---:|---:|---:|---:|---:|",
+    ]
     for r in f32:
-        lines.append(f"| {r['h_m']} | {r['ku_f64']['wall_ms']:.3f} | {r['ku_f32']['wall_ms']:.3f} | "
-                     f"{r['ku_static_field_rel_err']:.2e} | {r['deck_history_rel_err']:.2e} ({r['steps']}) |")
+        lines.append(
+            f"| {r['h_m']} | {r['ku_f64']['wall_ms']:.3f} | {r['ku_f32']['wall_ms']:.3f} | "
+            f"{r['ku_static_field_rel_err']:.2e} | {r['deck_history_rel_err']:.2e} ({r['steps']}) |"
+        )
     if sms:
         fl, fs = sms["full"]["lumped"], sms["full"]["scaled"]
-        lines += ["", f"Selective mass scaling of the webs (beta = {sms['beta']}, {sms['iterations']} Chebyshev "
-                  f"iterations per step), h = {sms['h_m']} m:", "",
-                  f"- stable step {sms['stable_lumped_s']:.4e} -> {sms['stable_scaled_s']:.4e} s "
-                  f"(x{sms['step_gain']:.3f}); lowest 20 frequencies within {100 * sms['freq_max_rel_dev']:.3f} %",
-                  f"- one step {sms['step_ms_lumped']:.3f} -> {sms['step_ms_scaled']:.3f} ms (interleaved best of 7)",
-                  f"- default case (60 km/h, 3D grade A), whole crossing: {fl['steps']} -> {fs['steps']} steps, "
-                  f"wall {fl['wall_s']:.1f} -> {fs['wall_s']:.1f} s (x{sms['wall_gain']:.2f}); mid-span peak "
-                  f"{fl['peak_mm']:.4f} -> {fs['peak_mm']:.4f} mm ({100 * sms['peak_rel_diff']:+.3f} %)"]
+        lines += [
+            "",
+            f"Selective mass scaling of the webs (beta = {sms['beta']}, {sms['iterations']} Chebyshev "
+            f"iterations per step), h = {sms['h_m']} m:",
+            "",
+            f"- stable step {sms['stable_lumped_s']:.4e} -> {sms['stable_scaled_s']:.4e} s "
+            f"(x{sms['step_gain']:.3f}); lowest 20 frequencies within {100 * sms['freq_max_rel_dev']:.3f} %",
+            f"- one step {sms['step_ms_lumped']:.3f} -> {sms['step_ms_scaled']:.3f} ms (interleaved best of 7)",
+            f"- default case (60 km/h, 3D grade A), whole crossing: {fl['steps']} -> {fs['steps']} steps, "
+            f"wall {fl['wall_s']:.1f} -> {fs['wall_s']:.1f} s (x{sms['wall_gain']:.2f}); mid-span peak "
+            f"{fl['peak_mm']:.4f} -> {fs['peak_mm']:.4f} mm ({100 * sms['peak_rel_diff']:+.3f} %)",
+        ]
     for r in rows:
         if "stable_report" in r:
-            lines += ["", f"Stable step per part, h = {r['h_m']} m (element-by-element bound, "
-                      "`explicit.stable_step_report`):", "", r["stable_report"]]
+            lines += [
+                "",
+                f"Stable step per part, h = {r['h_m']} m (element-by-element bound, `explicit.stable_step_report`):",
+                "",
+                r["stable_report"],
+            ]
     if dense:
-        lines += ["", "Default case (`presets.case(\"paper\")`, 60 km/h, 3D grade A) on h = 0.0625 m, explicit:", "",
-                  f"- {dense['n_dof']} DOF, {dense['n_steps_full']} steps of {dense['dt_s']:.3e} s "
-                  f"(0.8 x the stable step {dense['stable_dt_s']:.3e} s)",
-                  f"- model build {dense['build_s']:.1f} s, stable step (power iteration) "
-                  f"{dense['stable_step_s']:.1f} s, "
-                  f"chunked operator {dense['operator_build_s']:.1f} s",
-                  f"- {dense['steps_timed']} steps of the run's grid timed: {dense['timed_wall_s']:.1f} s wall "
-                  f"({dense['timed_cpu_s']:.1f} s CPU), {dense['step_ms']:.2f} ms per step",
-                  f"- extrapolated to the full run: integration {dense['extrapolated_integration_s'] / 60:.1f} min, "
-                  f"with build and set-up {dense['extrapolated_total_s'] / 60:.1f} min (not run in full; the "
-                  "static influence-surface reference of `simulate` is not included)"]
+        lines += [
+            "",
+            'Default case (`presets.case("paper")`, 60 km/h, 3D grade A) on h = 0.0625 m, explicit:',
+            "",
+            f"- {dense['n_dof']} DOF, {dense['n_steps_full']} steps of {dense['dt_s']:.3e} s "
+            f"(0.8 x the stable step {dense['stable_dt_s']:.3e} s)",
+            f"- model build {dense['build_s']:.1f} s, stable step (power iteration) "
+            f"{dense['stable_step_s']:.1f} s, "
+            f"chunked operator {dense['operator_build_s']:.1f} s",
+            f"- {dense['steps_timed']} steps of the run's grid timed: {dense['timed_wall_s']:.1f} s wall "
+            f"({dense['timed_cpu_s']:.1f} s CPU), {dense['step_ms']:.2f} ms per step",
+            f"- extrapolated to the full run: integration {dense['extrapolated_integration_s'] / 60:.1f} min, "
+            f"with build and set-up {dense['extrapolated_total_s'] / 60:.1f} min (not run in full; the "
+            "static influence-surface reference of `simulate` is not included)",
+        ]
     return "\n".join(lines) + "\n"
 
 

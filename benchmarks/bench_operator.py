@@ -62,7 +62,7 @@ def main() -> None:
         m = Model(nodes)
         m.add_shells(quads, ShellSection(E=2e11, nu=0.3, t=0.05, rho=8000.0))
         t = time.perf_counter()
-        kloc, geom = m._shell_data("K")
+        kloc, geom = m.shell_element_data("K")
         t_elem = time.perf_counter() - t
         t = time.perf_counter()
         K = m.stiffness()

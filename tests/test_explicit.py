@@ -2,6 +2,7 @@
 tivbi.fem.operator's chunked stiffness, tivbi.fem.renumber): the fused step
 against the previous NumPy loop (kept here as the reference), renumbering
 invariance, energy conservation, blow-up detection, the stable-step report."""
+
 import numpy as np
 import pytest
 
@@ -76,8 +77,10 @@ def reference_integrate(system, outputs, rayleigh, contact) -> Histories:
 
 
 def _relative_errors(a: Histories, b: Histories) -> dict:
-    return {name: float(np.abs(getattr(a, name) - getattr(b, name)).max() / np.abs(getattr(a, name)).max())
-            for name in HISTORIES}
+    return {
+        name: float(np.abs(getattr(a, name) - getattr(b, name)).max() / np.abs(getattr(a, name)).max())
+        for name in HISTORIES
+    }
 
 
 def _girder_setup(model, deck, case, steps, stable):
@@ -105,8 +108,9 @@ def girder():
 def test_fused_kernels_reproduce_the_previous_numpy_loop_to_1e_minus_10_relative_on_the_default_mesh(girder, rayleigh):
     g = girder
     ref = reference_integrate(g["system"], g["outputs"], rayleigh, g["contact"])
-    new = explicit.integrate(explicit.ExplicitBridge(g["system"], g["outputs"], rayleigh, g["stable"], state_every=0),
-                             g["contact"])
+    new = explicit.integrate(
+        explicit.ExplicitBridge(g["system"], g["outputs"], rayleigh, g["stable"], state_every=0), g["contact"]
+    )
     assert np.abs(ref.deck_m).max() > 1e-8  # the deck moved
     errors = _relative_errors(ref, new)
     assert max(errors.values()) < 1e-10, errors
@@ -187,8 +191,12 @@ def test_renumbering_leaves_the_explicit_histories_unchanged_to_1e_minus_12():
     for m, renumber in ((model, True), (model, False), (twin, True)):
         deck = DeckSurface(m)
         contact, outputs = _girder_setup(m, deck, case, 300, stable)
-        runs.append(explicit.integrate(explicit.ExplicitBridge(m.system(), outputs, (0.0, 0.0), stable,
-                                                               state_every=0, renumber=renumber), contact))
+        runs.append(
+            explicit.integrate(
+                explicit.ExplicitBridge(m.system(), outputs, (0.0, 0.0), stable, state_every=0, renumber=renumber),
+                contact,
+            )
+        )
     assert np.abs(runs[0].deck_m).max() > 1e-9
     for other in runs[1:]:
         errors = _relative_errors(runs[0], other)
@@ -202,8 +210,9 @@ def _plate(n=8, size=1.0, t=0.05):
     nodes = np.c_[X.ravel(), Y.ravel(), np.zeros(X.size)]
     i = (np.arange(n)[:, None] * (n + 1) + np.arange(n)[None, :]).ravel()
     m = Model(nodes)
-    m.add_shells(np.stack([i, i + n + 1, i + n + 2, i + 1], axis=-1), ShellSection(E=2.1e11, nu=0.3, t=t, rho=7850.0),
-                 tag="deck")
+    m.add_shells(
+        np.stack([i, i + n + 1, i + n + 2, i + 1], axis=-1), ShellSection(E=2.1e11, nu=0.3, t=t, rho=7850.0), tag="deck"
+    )
     edge = np.flatnonzero((X.ravel() == 0) | (X.ravel() == size) | (Y.ravel() == 0) | (Y.ravel() == size))
     m.fix(edge, dofs=("ux", "uy", "uz"))
     return m
@@ -214,10 +223,23 @@ def _free_contact(model, n_steps, dt):
     z = np.zeros((n_steps + 1, 1, 4))
     points = DeckPoints(z.astype(np.int64), z.copy(), z.copy(), np.zeros((n_steps + 1, 1), dtype=bool))
     one = np.ones((1, 1))
-    return ContactHistory(t_s=dt * np.arange(n_steps + 1), dt_s=dt, points=points, road_m=np.zeros((n_steps + 1, 1)),
-                          road_rate_m_s=np.zeros((n_steps + 1, 1)), speed_x_m_s=np.zeros(1),
-                          wheel_x_m=np.full((n_steps + 1, 1), -1e3), wheel_y_m=np.zeros(1), M=one, C=0 * one,
-                          K=one, L=one, tyre_k=np.ones(1), tyre_c=np.zeros(1), static_load_n=np.zeros(1))
+    return ContactHistory(
+        t_s=dt * np.arange(n_steps + 1),
+        dt_s=dt,
+        points=points,
+        road_m=np.zeros((n_steps + 1, 1)),
+        road_rate_m_s=np.zeros((n_steps + 1, 1)),
+        speed_x_m_s=np.zeros(1),
+        wheel_x_m=np.full((n_steps + 1, 1), -1e3),
+        wheel_y_m=np.zeros(1),
+        M=one,
+        C=0 * one,
+        K=one,
+        L=one,
+        tyre_k=np.ones(1),
+        tyre_c=np.zeros(1),
+        static_load_n=np.zeros(1),
+    )
 
 
 def _released_plate(n_steps, dt_factor, in_plane=False):
@@ -231,8 +253,9 @@ def _released_plate(n_steps, dt_factor, in_plane=False):
         loads[off, :2] = 1.0e6, -5.0e5
     u0 = m.solve_static(loads)
     stable = explicit.stable_step_s(system, safety=1.0)
-    outputs = DeckPoints(np.array([[6 * centre + 2] * 4]), np.array([[1.0, 0, 0, 0]]), np.zeros((1, 4)),
-                         np.ones(1, dtype=bool))
+    outputs = DeckPoints(
+        np.array([[6 * centre + 2] * 4]), np.array([[1.0, 0, 0, 0]]), np.zeros((1, 4)), np.ones(1, dtype=bool)
+    )
     return m, system, u0, stable, outputs, _free_contact(m, n_steps, dt_factor * stable)
 
 

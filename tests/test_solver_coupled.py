@@ -1,4 +1,5 @@
 """One coupled run on every installed sparse solver backend: the same histories."""
+
 import numpy as np
 import pytest
 

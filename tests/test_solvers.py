@@ -2,6 +2,7 @@
 paper girder (h = 1 m, 13 k free DOF), refuse unknown names and singular matrices,
 and PARDISO's factors are independent and freed. PARDISO tests skip where
 pypardiso / MKL is not installed."""
+
 from __future__ import annotations
 
 import gc
@@ -179,3 +180,4 @@ def test_inverse_block_matches_chunked_flexibility_to_1e10_on_every_backend(gird
         block = solvers.inverse_block(system.factor(), dofs)
         assert _rel(block, ref) < 1e-10, name
         assert np.array_equal(block, block.T)
+        assert _rel(solvers.matrix_inverse_block(system.stiffness, dofs, name), ref) < 1e-10, name

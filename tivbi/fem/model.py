@@ -265,7 +265,10 @@ class Model:
             def shell_products(c, u, ye):
                 shell_kernels.shell_mass_products(mq, dens, c, u, ye)
 
-        return [(conn, shell_products), (self.line_element_data()[0], dense_products(self.line_element_matrices(which)))]
+        return [
+            (conn, shell_products),
+            (self.line_element_data()[0], dense_products(self.line_element_matrices(which))),
+        ]
 
     def line_element_data(self):
         """Beams then trusses: connectivity (e, 2), up vectors (e, 3), LINE_PROPS rows (e, 8)."""
@@ -316,9 +319,18 @@ class Model:
         key = ("K operator", bool(renumber), precision, chunk)
         if key not in self._cache:
             kloc, geom = self.shell_element_data("K")
-            self._cache[key] = ChunkedStiffness(self.n_nodes, self.shells.connectivity, kloc, geom,
-                                                self.line_element_data()[0], self.line_element_matrices("K"),
-                                                self._springs, renumber=renumber, precision=precision, chunk=chunk)
+            self._cache[key] = ChunkedStiffness(
+                self.n_nodes,
+                self.shells.connectivity,
+                kloc,
+                geom,
+                self.line_element_data()[0],
+                self.line_element_matrices("K"),
+                self._springs,
+                renumber=renumber,
+                precision=precision,
+                chunk=chunk,
+            )
         return self._cache[key]
 
     def mass_operator(self, lumped: bool = False) -> ElementOperator:

@@ -23,6 +23,7 @@ one i32 array ``opi`` (a header of offsets, ``H_*``) and all its element
 coefficients in one float array ``kd`` (f64, or f32 with ``precision="f32"``;
 products are always accumulated in f64).
 """
+
 import os
 
 import numpy as np
@@ -130,9 +131,7 @@ class ElementOperator:
 
 def _linear_operator(op) -> spla.LinearOperator:
     n6 = 6 * op.n_nodes
-    return spla.LinearOperator(
-        (n6, n6), matvec=lambda v: op.apply(np.asarray(v).reshape(-1, 6)).ravel(), dtype=float
-    )
+    return spla.LinearOperator((n6, n6), matvec=lambda v: op.apply(np.asarray(v).reshape(-1, 6)).ravel(), dtype=float)
 
 
 # ---------------------------------------------------------------------------
@@ -157,8 +156,7 @@ def shell_product(kd: ti.template(), kb, gb, ue):
     """K_e u_e of shell element with packed local blocks at kd[kb:kb+156] and frame
     (R row-major, z_0..z_3) at kd[gb:gb+13], for ue (24,) in global DOFs; f64 result.
     The same arithmetic as shell_kernels.shell_stiffness_products."""
-    rot = ti.Matrix([[ti.cast(kd[gb + 3 * i + j], ti.f64) for j in ti.static(range(3))]
-                     for i in ti.static(range(3))])
+    rot = ti.Matrix([[ti.cast(kd[gb + 3 * i + j], ti.f64) for j in ti.static(range(3))] for i in ti.static(range(3))])
     zl = ti.Vector([ti.cast(kd[gb + 9 + a], ti.f64) for a in ti.static(range(4))])
     um = ti.Vector.zero(ti.f64, 12)
     ub = ti.Vector.zero(ti.f64, 12)
@@ -279,8 +277,11 @@ def _chunked_apply(
 
 
 @ti.kernel
-def _permute_rows(src: ti.types.ndarray(dtype=ti.f64, ndim=2), index: ti.types.ndarray(dtype=ti.i32, ndim=1),
-                  dst: ti.types.ndarray(dtype=ti.f64, ndim=2)):
+def _permute_rows(
+    src: ti.types.ndarray(dtype=ti.f64, ndim=2),
+    index: ti.types.ndarray(dtype=ti.i32, ndim=1),
+    dst: ti.types.ndarray(dtype=ti.f64, ndim=2),
+):
     """dst[i] = src[index[i]]."""
     for i in range(dst.shape[0]):
         k = index[i]
@@ -296,8 +297,20 @@ class ChunkedStiffness:
     -> user node). ``precision="f32"`` stores the element coefficients in float32
     (half the traffic; accumulation stays f64)."""
 
-    def __init__(self, n_nodes: int, shell_conn, shell_kloc, shell_geom, line_conn, line_ke,
-                 springs=None, renumber: bool = True, precision: str = "f64", chunk=None, threads=None):
+    def __init__(
+        self,
+        n_nodes: int,
+        shell_conn,
+        shell_kloc,
+        shell_geom,
+        line_conn,
+        line_ke,
+        springs=None,
+        renumber: bool = True,
+        precision: str = "f64",
+        chunk=None,
+        threads=None,
+    ):
         if precision not in ("f64", "f32"):
             raise ValueError(f"precision = {precision!r}: accepted 'f64', 'f32'")
         backend.ensure()
@@ -305,8 +318,7 @@ class ChunkedStiffness:
         self.precision = precision
         shell_conn = np.asarray(shell_conn, dtype=np.int64).reshape(-1, 4)
         line_conn = np.asarray(line_conn, dtype=np.int64).reshape(-1, 2)
-        part = partition(n, [shell_conn, line_conn], chunk=chunk, renumber=renumber,
-                         threads=threads or _threads())
+        part = partition(n, [shell_conn, line_conn], chunk=chunk, renumber=renumber, threads=threads or _threads())
         self.partition: Partition = part
         eo_s, eo_l = part.element_order
         ns, nl = len(shell_conn), len(line_conn)
@@ -323,13 +335,29 @@ class ChunkedStiffness:
         off_kd = np.cumsum([0] + [len(p) for p in kd_parts])
         self.kd = np.ascontiguousarray(np.concatenate(kd_parts + [np.zeros(1)]).astype(fdt))
         self.aux = np.ascontiguousarray(np.r_[self.spring_k, 0.0])
-        ints = [part.chunks.ravel(), part.conn[0].ravel(), part.slot[0].ravel(), part.conn[1].ravel(),
-                part.slot[1].ravel(), part.boundary, part.slot_ptr, sp_dofs]
+        ints = [
+            part.chunks.ravel(),
+            part.conn[0].ravel(),
+            part.slot[0].ravel(),
+            part.conn[1].ravel(),
+            part.slot[1].ravel(),
+            part.boundary,
+            part.slot_ptr,
+            sp_dofs,
+        ]
         off = np.cumsum([H_LEN] + [len(p) for p in ints])
         header = np.zeros(H_LEN, dtype=np.int64)
         header[H_NC], header[H_NB] = len(part.chunks), len(part.boundary)
-        (header[H_CHUNKS], header[H_SCONN], header[H_SSLOT], header[H_LCONN], header[H_LSLOT],
-         header[H_BNODE], header[H_BPTR], header[H_SPDOF]) = off[:8]
+        (
+            header[H_CHUNKS],
+            header[H_SCONN],
+            header[H_SSLOT],
+            header[H_LCONN],
+            header[H_LSLOT],
+            header[H_BNODE],
+            header[H_BPTR],
+            header[H_SPDOF],
+        ) = off[:8]
         header[H_KLOC], header[H_GEOM], header[H_LKE] = off_kd[:3]
         header[H_NNODES], header[H_NSPRING], header[H_SPK] = n, len(sp_dofs), 0
         allints = np.concatenate([header] + [np.asarray(p, dtype=np.int64) for p in ints] + [np.zeros(1, np.int64)])
@@ -348,8 +376,9 @@ class ChunkedStiffness:
 
     def element_bytes(self) -> int:
         """Bytes one product must stream besides the vectors: coefficients and connectivity."""
-        return int(self.kd.nbytes + 4 * (sum(c.size for c in self.partition.conn)
-                                         + sum(s.size for s in self.partition.slot)))
+        return int(
+            self.kd.nbytes + 4 * (sum(c.size for c in self.partition.conn) + sum(s.size for s in self.partition.slot))
+        )
 
     def apply_internal(self, u: np.ndarray, y: np.ndarray) -> None:
         """y = K u, both (n, 6) in the internal numbering (y is overwritten)."""

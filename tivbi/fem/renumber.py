@@ -18,6 +18,7 @@ so no atomics and a fixed summation order), and write the results for boundary
 nodes into *slots*, which a second parallel pass sums per boundary node in a
 fixed order. Results are deterministic, independent of the thread count.
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass
@@ -123,8 +124,9 @@ class Partition:
         return 6 * self.rank[dofs // 6] + dofs % 6
 
 
-def partition(n_nodes: int, connectivities, chunk: int | None = None, renumber: bool = True,
-              threads: int = 2) -> Partition:
+def partition(
+    n_nodes: int, connectivities, chunk: int | None = None, renumber: bool = True, threads: int = 2
+) -> Partition:
     """Internal numbering and chunks for element sets ``connectivities`` (each
     (ne_k, nen_k) user node ids). ``renumber=False`` keeps the user's node and
     element order (chunks and interior/boundary classification still apply), to
@@ -208,5 +210,4 @@ def partition(n_nodes: int, connectivities, chunk: int | None = None, renumber: 
         mine = allref[:, 0] == k
         s[allref[mine, 1]] = slot_of_corner[mine]
         slots.append(s.reshape(ci.shape))
-    return Partition(order, rank, tuple(element_order), chunks, tuple(new_conn), tuple(slots),
-                     boundary, slot_ptr)
+    return Partition(order, rank, tuple(element_order), chunks, tuple(new_conn), tuple(slots), boundary, slot_ptr)

@@ -184,8 +184,15 @@ def derivatives(xi, eta, xl: ti.template(), yl: ti.template()):
 
 @ti.func
 def membrane_b(
-    bm: ti.template(), xi, eta,
-    n: ti.template(), dnx: ti.template(), dny: ti.template(), det, det0, inv0: ti.template(),
+    bm: ti.template(),
+    xi,
+    eta,
+    n: ti.template(),
+    dnx: ti.template(),
+    dny: ti.template(),
+    det,
+    det0,
+    inv0: ti.template(),
 ):
     """Membrane B at (xi, eta) into bm (a zero 4 x 16 matrix), from
     derivatives(xi, eta, ...) and centre_jacobian: rows exx, eyy, gxy and
@@ -260,8 +267,16 @@ def mitc4_tying(xl: ti.template(), yl: ti.template()):
 
 @ti.func
 def plate_b(
-    bb: ti.template(), xi, eta, dnx: ti.template(), dny: ti.template(), ji: ti.template(),
-    ga: ti.template(), gc: ti.template(), gb: ti.template(), gdd: ti.template(),
+    bb: ti.template(),
+    xi,
+    eta,
+    dnx: ti.template(),
+    dny: ti.template(),
+    ji: ti.template(),
+    ga: ti.template(),
+    gc: ti.template(),
+    gb: ti.template(),
+    gdd: ti.template(),
 ):
     """Plate B at (xi, eta) into bb (a zero 5 x 12 matrix): rows
     kxx = dtheta_y/dx, kyy = -dtheta_x/dy, kxy = dtheta_y/dy - dtheta_x/dx, then
@@ -283,9 +298,15 @@ def plate_b(
 @ti.func
 def plate_stress(b, cb, cs, nu):
     """D b for a plate column b (plate_b): Mxx, Myy, Mxy, Qxz, Qyz."""
-    return ti.Vector([
-        cb * (b[0] + nu * b[1]), cb * (nu * b[0] + b[1]), cb * 0.5 * (1.0 - nu) * b[2], cs * b[3], cs * b[4],
-    ])
+    return ti.Vector(
+        [
+            cb * (b[0] + nu * b[1]),
+            cb * (nu * b[0] + b[1]),
+            cb * 0.5 * (1.0 - nu) * b[2],
+            cs * b[3],
+            cs * b[4],
+        ]
+    )
 
 
 @ti.func
@@ -367,9 +388,7 @@ def shell_stiffness(
 
 @ti.func
 def geometry(geom: ti.template(), e):
-    rot = ti.Matrix(
-        [[geom[e, SHELL_GEOM.e1x + 3 * i + j] for j in ti.static(range(3))] for i in ti.static(range(3))]
-    )
+    rot = ti.Matrix([[geom[e, SHELL_GEOM.e1x + 3 * i + j] for j in ti.static(range(3))] for i in ti.static(range(3))])
     zl = ti.Vector([geom[e, SHELL_GEOM.z0 + a] for a in ti.static(range(4))])
     return rot, zl
 

@@ -15,6 +15,7 @@ Backends, fastest first (:func:`backend_names` lists those installed here):
 InputError listing the accepted ones. ``TIVBI_THREADS`` (if set) caps the threads
 MKL uses in each PARDISO call (studies run one thread per worker).
 """
+
 from __future__ import annotations
 
 import contextlib
@@ -25,8 +26,8 @@ import weakref
 from typing import Protocol
 
 import numpy as np
-import scipy.sparse as sp
 import scipy.linalg as sla
+import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
 from tivbi import backend
@@ -64,8 +65,12 @@ class SuperLUFactor:
     def __init__(self, a: sp.spmatrix):
         self.n = a.shape[0]
         try:
-            self._lu = spla.splu(sp.csc_matrix(a, dtype=float), permc_spec="MMD_AT_PLUS_A",
-                                 diag_pivot_thresh=0.0, options=dict(SymmetricMode=True))
+            self._lu = spla.splu(
+                sp.csc_matrix(a, dtype=float),
+                permc_spec="MMD_AT_PLUS_A",
+                diag_pivot_thresh=0.0,
+                options=dict(SymmetricMode=True),
+            )
         except RuntimeError as exc:
             raise _singular(str(exc)) from exc
         # A pivot that is not positive means A is not positive definite (a mechanism
@@ -126,10 +131,18 @@ def _mkl():
 
 
 _PARDISO_ERRORS = {
-    -1: "input inconsistent", -2: "not enough memory", -3: "reordering problem",
-    -4: "zero or negative pivot", -5: "unclassified internal error", -6: "reordering failed",
-    -7: "diagonal matrix is singular", -8: "32-bit integer overflow", -9: "not enough memory for OOC",
-    -10: "error opening OOC files", -11: "read/write error with OOC files", -12: "pardiso_64 needed",
+    -1: "input inconsistent",
+    -2: "not enough memory",
+    -3: "reordering problem",
+    -4: "zero or negative pivot",
+    -5: "unclassified internal error",
+    -6: "reordering failed",
+    -7: "diagonal matrix is singular",
+    -8: "32-bit integer overflow",
+    -9: "not enough memory for OOC",
+    -10: "error opening OOC files",
+    -11: "read/write error with OOC files",
+    -12: "pardiso_64 needed",
 }
 
 
@@ -154,8 +167,9 @@ def _upper_csr(a: sp.spmatrix) -> sp.csr_matrix:
     kept[counts == 0] = 0  # reduceat of an empty row reads the next row's first entry
     indptr = np.zeros(n + 1, dtype=np.int32)
     np.cumsum(kept, out=indptr[1:])
-    return sp.csr_matrix((np.ascontiguousarray(a.data[keep], dtype=np.float64),
-                          a.indices[keep].astype(np.int32), indptr), shape=a.shape)
+    return sp.csr_matrix(
+        (np.ascontiguousarray(a.data[keep], dtype=np.float64), a.indices[keep].astype(np.int32), indptr), shape=a.shape
+    )
 
 
 def _release(fn, pt: np.ndarray, n: int, iparm: np.ndarray) -> None:
@@ -166,9 +180,24 @@ def _release(fn, pt: np.ndarray, n: int, iparm: np.ndarray) -> None:
     dummy_i = np.zeros(2, dtype=np.int32)
     dummy_d = np.zeros(2)
     err = ctypes.c_int32(0)
-    fn(pt.ctypes.data, i32(1), i32(1), i32(2), i32(-1), i32(n), dummy_d.ctypes.data, dummy_i.ctypes.data,
-       dummy_i.ctypes.data, dummy_i.ctypes.data, i32(1), iparm.ctypes.data, i32(0), dummy_d.ctypes.data,
-       dummy_d.ctypes.data, ctypes.byref(err))
+    fn(
+        pt.ctypes.data,
+        i32(1),
+        i32(1),
+        i32(2),
+        i32(-1),
+        i32(n),
+        dummy_d.ctypes.data,
+        dummy_i.ctypes.data,
+        dummy_i.ctypes.data,
+        dummy_i.ctypes.data,
+        i32(1),
+        iparm.ctypes.data,
+        i32(0),
+        dummy_d.ctypes.data,
+        dummy_d.ctypes.data,
+        ctypes.byref(err),
+    )
     pt[:] = 0
 
 
@@ -204,13 +233,13 @@ class PardisoFactor:
         self._pt = np.zeros(64, dtype=np.int64)
         self._iparm = np.zeros(64, dtype=np.int32)
         ip = self._iparm
-        ip[0] = 1            # iparm(1): our settings, not the defaults
-        ip[1] = 2            # iparm(2): METIS nested dissection
-        ip[7] = 0            # iparm(8): no iterative refinement (Cholesky of SPD)
-        ip[17] = -1          # iparm(18): report the factor's nonzeros
-        ip[23] = 1           # iparm(24): two-level parallel factorisation (2 x faster at 1 M DOF)
-        ip[26] = 0           # iparm(27): no matrix checker
-        ip[34] = 1           # iparm(35): 0-based indices
+        ip[0] = 1  # iparm(1): our settings, not the defaults
+        ip[1] = 2  # iparm(2): METIS nested dissection
+        ip[7] = 0  # iparm(8): no iterative refinement (Cholesky of SPD)
+        ip[17] = -1  # iparm(18): report the factor's nonzeros
+        ip[23] = 1  # iparm(24): two-level parallel factorisation (2 x faster at 1 M DOF)
+        ip[26] = 0  # iparm(27): no matrix checker
+        ip[34] = 1  # iparm(35): 0-based indices
         for i, v in (iparm or {}).items():  # PARDISO's 1-based numbering (tuning, tests)
             ip[i - 1] = v
         self._perm = np.zeros(1, dtype=np.int32)
@@ -239,10 +268,24 @@ class PardisoFactor:
         if "blocktime" in _MKL:  # per calling thread: set it where the solves are called
             _MKL["blocktime"](0)
         try:
-            self._fn(self._pt.ctypes.data, i32(1), i32(1), i32(self.MTYPE), i32(phase), i32(self.n),
-                     self._a.ctypes.data, self._ia.ctypes.data, self._ja.ctypes.data, self._perm.ctypes.data,
-                     i32(nrhs), self._iparm.ctypes.data, i32(0), b.ctypes.data, x.ctypes.data,
-                     ctypes.byref(err))
+            self._fn(
+                self._pt.ctypes.data,
+                i32(1),
+                i32(1),
+                i32(self.MTYPE),
+                i32(phase),
+                i32(self.n),
+                self._a.ctypes.data,
+                self._ia.ctypes.data,
+                self._ja.ctypes.data,
+                self._perm.ctypes.data,
+                i32(nrhs),
+                self._iparm.ctypes.data,
+                i32(0),
+                b.ctypes.data,
+                x.ctypes.data,
+                ctypes.byref(err),
+            )
         finally:
             if prev is not None:
                 self._lib.MKL_Set_Num_Threads_Local(prev)
@@ -333,8 +376,9 @@ def pardiso_inverse_block(a: sp.spmatrix, dofs: np.ndarray) -> np.ndarray:
     """(A^-1)[dofs][:, dofs] for the SPD matrix ``a`` (or its upper triangle) as the
     inverse of PARDISO's Schur complement of A on ``dofs`` (iparm 36): one
     factorisation with ``dofs`` ordered last, on a handle freed on return, no solves.
-    On the paper girder at 1.26 M DOF and 2 k wheel-path DOFs that is several times
-    faster than the chunked solves (benchmarks/results/dense_solvers.md)."""
+    On the paper girder at 1.26 M DOF and its 2,196 wheel-path DOFs: 23 s against
+    17 s + 234 s for a factorisation and the chunked solves, and a lower peak
+    (benchmarks/results/dense_solvers.md)."""
     dofs = np.asarray(dofs, dtype=np.int64)
     n = a.shape[0]
     uniq, pos = np.unique(dofs, return_inverse=True)
@@ -368,6 +412,21 @@ def inverse_block(factor: Factor, dofs: np.ndarray, chunk: int = 64) -> np.ndarr
     return 0.5 * (out + out.T)
 
 
+def matrix_inverse_block(
+    a: sp.spmatrix, dofs: np.ndarray, backend: str | None = None, factor: Factor | None = None, chunk: int = 64
+) -> np.ndarray:
+    """(A^-1)[dofs][:, dofs] of the SPD matrix ``a`` without holding two factors:
+    PARDISO's Schur complement straight from ``a`` (one factorisation, freed on
+    return; ``factor`` is not needed and not used), else chunked solves with
+    ``factor`` (or a factorisation of ``a`` made here). At 1.26 M DOF the
+    Schur path peaks at model + one factor (9.3 GB on the paper girder), where
+    :func:`inverse_block` on an existing PARDISO factor holds two."""
+    name = check_backend(backend or default_backend())
+    if name == "pardiso":
+        return pardiso_inverse_block(a, dofs)
+    return inverse_block(factor if factor is not None else factorize(a, name), dofs, chunk)
+
+
 def solve_checked(factor: Factor, a: sp.spmatrix, f: np.ndarray) -> np.ndarray:
     """Solve A u = f and check the residual (catches near-singular mechanisms)."""
     u = factor.solve(f)
@@ -381,15 +440,18 @@ def solve_checked(factor: Factor, a: sp.spmatrix, f: np.ndarray) -> np.ndarray:
     return u
 
 
-#: below this many free DOFs lowest_modes uses ARPACK (single-vector Lanczos)
-BLOCK_LANCZOS_MIN_DOF = 5000
+#: ARPACK's relative tolerance on the Ritz estimates in lowest_modes: frequencies
+#: agree with tol = 0 (machine precision) to ~1e-14, with 15 % fewer solves
+ARPACK_TOL = 1e-10
 
 
-def lowest_modes(k_free: sp.spmatrix, m_free: sp.spmatrix, count: int, factor: Factor):
+def lowest_modes(k_free: sp.spmatrix, m_free: sp.spmatrix, count: int, factor: Factor, *, method: str = "arpack"):
     """Lowest ``count`` eigenpairs of K x = w^2 M x by shift-invert Lanczos (shift 0,
-    ``factor`` = K's factorisation): block Lanczos (:func:`block_lanczos`) from
-    BLOCK_LANCZOS_MIN_DOF free DOFs on, where the multi-RHS solves of a supernodal
-    factor cost a fraction of as many single solves; ARPACK below.
+    ``factor`` = K's factorisation; any other shift would need a factorisation of its
+    own): ARPACK (``method="arpack"``, fixed v0, tol ARPACK_TOL) or
+    :func:`block_lanczos` (``method="block"``, blocks of 8 right-hand sides; about as
+    fast on 2 shared cores, see benchmarks/results/dense_solvers.md, and falls back
+    to ARPACK on a breakdown).
 
     Returns (frequencies in Hz, mass-normalised vectors (count, nfree)); signs fixed
     so the largest entry of each vector is positive (deterministic).
@@ -397,14 +459,16 @@ def lowest_modes(k_free: sp.spmatrix, m_free: sp.spmatrix, count: int, factor: F
     nfree = k_free.shape[0]
     if not 1 <= count < nfree:
         raise InputError(f"modes: k = {count!r} must be between 1 and {nfree - 1} (free DOFs - 1)")
+    if method not in ("arpack", "block"):
+        raise InputError(f"modes: method = {method!r}: accepted arpack, block")
     lam = vec = None
     # The dense work between solves is on tall thin blocks (memory bound): OpenBLAS's
     # threads gain nothing there and, spinning against MKL's, cost 2-10 x on 2 cores.
     with _single_threaded_openblas():
-        if nfree >= BLOCK_LANCZOS_MIN_DOF:
+        if method == "block":
             lam, vec = block_lanczos(m_free, count, factor)
-        if lam is None:  # small, or a breakdown of the block recurrence
-            lam, vec = arpack_modes(k_free, m_free, count, factor)
+        if lam is None:
+            lam, vec = arpack_modes(k_free, m_free, count, factor, tol=ARPACK_TOL)
         return _normalised(lam, vec, m_free)
 
 
@@ -439,8 +503,16 @@ def arpack_modes(k_free: sp.spmatrix, m_free: sp.spmatrix, count: int, factor: F
     return spla.eigsh(k_free, k=count, M=m_free, sigma=0.0, which="LM", OPinv=op, v0=v0, tol=tol)
 
 
-def block_lanczos(m_free: sp.spmatrix, count: int, factor: Factor, block: int | None = None,
-                  basis: int | None = None, tol: float = 1e-7, max_solves: int = 200, stats: dict | None = None):
+def block_lanczos(
+    m_free: sp.spmatrix,
+    count: int,
+    factor: Factor,
+    block: int | None = None,
+    basis: int | None = None,
+    tol: float = 1e-7,
+    max_solves: int = 200,
+    stats: dict | None = None,
+):
     """Lowest ``count`` eigenpairs of K x = lam M x by block Lanczos on T = K^-1 M
     (self-adjoint in the M inner product), with full M-reorthogonalisation (twice)
     and thick restarts; ``factor`` = K's factorisation.
@@ -500,8 +572,15 @@ def block_lanczos(m_free: sp.spmatrix, count: int, factor: Factor, block: int | 
         if nk >= count:
             resid = np.linalg.norm(h[nk:nb, :nk] @ y[:, :count], axis=0) / np.abs(theta[:count])
             if stats is not None:
-                stats.update(solves=solves, rhs=solves * p, basis=nb, block=p, max_resid=float(resid.max()),
-                             total_s=time.perf_counter() - start, **clock)
+                stats.update(
+                    solves=solves,
+                    rhs=solves * p,
+                    basis=nb,
+                    block=p,
+                    max_resid=float(resid.max()),
+                    total_s=time.perf_counter() - start,
+                    **clock,
+                )
             if np.all(theta[:count] > 0) and np.all(resid <= tol):
                 return 1.0 / theta[:count], q[:, :nk] @ y[:, :count]
         if nb + p > mmax:  # thick restart: keep the best Ritz vectors and the last block

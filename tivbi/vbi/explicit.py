@@ -21,6 +21,7 @@ steps. Outputs and the states handed to ``on_step`` are in the user's node
 numbering. :func:`stable_step_report` says which part and element limit the
 step; :class:`MassScaling` (selective mass scaling) lengthens it.
 """
+
 from __future__ import annotations
 
 from collections.abc import Callable
@@ -34,6 +35,7 @@ from tivbi import backend
 from tivbi.errors import ExplicitInstabilityError, InputError
 from tivbi.fem import FreeSystem, shell_kernels
 from tivbi.fem.operator import ChunkedStiffness, prepared_launch
+from tivbi.fem.stress import LinearRows
 from tivbi.vbi import explicit_kernels as xk
 from tivbi.vbi.contact import ContactHistory
 from tivbi.vbi.newmark import Histories
@@ -71,8 +73,10 @@ def _scaled_elements(model, scaling: MassScaling):
     shells = model.shells
     sel = np.isin(np.asarray(shells.tags, dtype=object), list(scaling.parts))
     if not sel.any():
-        raise InputError(f"MassScaling.parts = {scaling.parts!r}: no shells with these tags "
-                         f"(the model has {sorted(set(shells.tags))})")
+        raise InputError(
+            f"MassScaling.parts = {scaling.parts!r}: no shells with these tags "
+            f"(the model has {sorted(set(shells.tags))})"
+        )
     mq, dens = model.shell_element_data("ML")
     m_e = np.einsum("eaa->e", mq) * dens[:, 0]
     return shells.connectivity[sel], scaling.beta * m_e[sel] / 4.0
@@ -93,8 +97,12 @@ def scaled_mass(system: FreeSystem, scaling: MassScaling):
     return sp.csr_matrix(model.mass(lumped=True) + added)
 
 
-def stable_step_s(system: FreeSystem, safety: float = 0.8, mass_scaling: MassScaling | None = None,
-                  rayleigh: tuple[float, float] = (0.0, 0.0)) -> float:
+def stable_step_s(
+    system: FreeSystem,
+    safety: float = 0.8,
+    mass_scaling: MassScaling | None = None,
+    rayleigh: tuple[float, float] = (0.0, 0.0),
+) -> float:
     """safety x the central-difference limit (s): 2 / omega_max, omega_max of
     M_lumped^-1 K (computed once per system); with ``mass_scaling``, of M_s^-1 K
     (power iteration with a sparse factor of M_s, each call). With Rayleigh damping
@@ -154,9 +162,11 @@ class StableStepReport:
         return self.parts[0]
 
     def table(self) -> str:
-        lines = [f"global stable step 2/omega_max = {self.global_dt_s:.4e} s (power iteration, lumped mass)",
-                 "| part | kind | elements | element bound 2/omega_e (s) | limiting element | at (m) |",
-                 "|---|---|---:|---:|---:|---|"]
+        lines = [
+            f"global stable step 2/omega_max = {self.global_dt_s:.4e} s (power iteration, lumped mass)",
+            "| part | kind | elements | element bound 2/omega_e (s) | limiting element | at (m) |",
+            "|---|---|---:|---:|---:|---|",
+        ]
         for p in self.parts:
             at = ", ".join(f"{c:.3f}" for c in p.centre_m)
             lines.append(f"| {p.part} | {p.kind} | {p.n_elements} | {p.stable_dt_s:.4e} | {p.element} | ({at}) |")
@@ -281,58 +291,118 @@ class _Run:
         if sms is not None:  # the element passes' first estimate uses diag(M_s)
             minv[sms["nodes"], :3] = sms["dinv"]
         # ---- state (f64)
-        sizes = dict(U=6 * n, V=6 * n, MINV=6 * n, SLOT=6 * max(part.n_slots, 1),
-                     ACC=6 * n if self.stiff else 0, FEXT=6 * n if self.stiff else 0,
-                     Y=n_v, YV=n_v, DYN=n_w, FORCE=n_w, RHS=n_v, YA=n_v, VSAVE=max(n_out * k_out, 1),
-                     CMAX=self.n_chunks, BMAX=max(self.n_bb, 1),
-                     SVOLD=3 * n_s, SX=3 * n_s, SR=3 * n_s, SD=3 * n_s, SY=3 * n_s, SMAX=1)
+        sizes = dict(
+            U=6 * n,
+            V=6 * n,
+            MINV=6 * n,
+            SLOT=6 * max(part.n_slots, 1),
+            ACC=6 * n if self.stiff else 0,
+            FEXT=6 * n if self.stiff else 0,
+            Y=n_v,
+            YV=n_v,
+            DYN=n_w,
+            FORCE=n_w,
+            RHS=n_v,
+            YA=n_v,
+            VSAVE=max(n_out * k_out, 1),
+            CMAX=self.n_chunks,
+            BMAX=max(self.n_bb, 1),
+            SVOLD=3 * n_s,
+            SX=3 * n_s,
+            SR=3 * n_s,
+            SD=3 * n_s,
+            SY=3 * n_s,
+            SMAX=1,
+        )
         so = _offsets(sizes)
         st = np.zeros(so["_end"] + 1)
-        st[so["MINV"]:so["MINV"] + 6 * n] = minv.ravel()
+        st[so["MINV"] : so["MINV"] + 6 * n] = minv.ravel()
         if bridge.initial_u is not None:
             u0 = np.asarray(bridge.initial_u, dtype=float).reshape(n, 6) * system.free_mask()
-            st[so["U"]:so["U"] + 6 * n] = part.to_internal(u0).ravel()
-        st[so["Y"]:so["Y"] + n_v] = contact.initial_vehicle_state()
+            st[so["U"] : so["U"] + 6 * n] = part.to_internal(u0).ravel()
+        st[so["Y"] : so["Y"] + n_v] = contact.initial_vehicle_state()
         # ---- run data (f64): contact per step, histories, vehicles, outputs, springs, scalars
         hw = 2 * n_out + 2 * n_v + n_w
-        con = np.concatenate([contact.points.weights.reshape(n_steps + 1, n_w, 4),
-                              contact.points.slopes.reshape(n_steps + 1, n_w, 4),
-                              contact.road_m[..., None], contact.road_rate_m_s[..., None]], axis=2)
-        veh = np.concatenate([np.linalg.inv(contact.M).ravel(), contact.K.ravel(), contact.C.ravel(),
-                              contact.L.ravel(), contact.tyre_k, contact.tyre_c, contact.static_load_n,
-                              contact.tyre_c * contact.speed_x_m_s])
-        fsizes = dict(CON=con.size, HIST=(n_steps + 1) * hw, VEH=veh.size, OW=max(n_out * k_out, 1),
-                      SPK=max(len(op.spring_k), 1), DT=1, ALPHA=1, BETA=1,
-                      SCE=n_se, SML=3 * n_s, SDINV=3 * n_s, SCHEB=2)
+        con = np.concatenate(
+            [
+                contact.points.weights.reshape(n_steps + 1, n_w, 4),
+                contact.points.slopes.reshape(n_steps + 1, n_w, 4),
+                contact.road_m[..., None],
+                contact.road_rate_m_s[..., None],
+            ],
+            axis=2,
+        )
+        veh = np.concatenate(
+            [
+                np.linalg.inv(contact.M).ravel(),
+                contact.K.ravel(),
+                contact.C.ravel(),
+                contact.L.ravel(),
+                contact.tyre_k,
+                contact.tyre_c,
+                contact.static_load_n,
+                contact.tyre_c * contact.speed_x_m_s,
+            ]
+        )
+        fsizes = dict(
+            CON=con.size,
+            HIST=(n_steps + 1) * hw,
+            VEH=veh.size,
+            OW=max(n_out * k_out, 1),
+            SPK=max(len(op.spring_k), 1),
+            DT=1,
+            ALPHA=1,
+            BETA=1,
+            SCE=n_se,
+            SML=3 * n_s,
+            SDINV=3 * n_s,
+            SCHEB=2,
+        )
         fo = _offsets(fsizes)
         rf = np.zeros(fo["_end"] + 1)
-        rf[fo["CON"]:fo["CON"] + con.size] = con.ravel()
-        rf[fo["VEH"]:fo["VEH"] + veh.size] = veh
-        rf[fo["OW"]:fo["OW"] + out_w.size] = out_w.ravel()
-        rf[fo["SPK"]:fo["SPK"] + len(op.spring_k)] = op.spring_k
+        rf[fo["CON"] : fo["CON"] + con.size] = con.ravel()
+        rf[fo["VEH"] : fo["VEH"] + veh.size] = veh
+        rf[fo["OW"] : fo["OW"] + out_w.size] = out_w.ravel()
+        rf[fo["SPK"] : fo["SPK"] + len(op.spring_k)] = op.spring_k
         rf[fo["DT"]], rf[fo["ALPHA"]], rf[fo["BETA"]] = contact.dt_s, alpha, beta
         if sms is not None:
-            rf[fo["SCE"]:fo["SCE"] + n_se] = sms["c"]
-            rf[fo["SML"]:fo["SML"] + 3 * n_s] = sms["ml"].ravel()
-            rf[fo["SDINV"]:fo["SDINV"] + 3 * n_s] = sms["dinv"].ravel()
-            rf[fo["SCHEB"]:fo["SCHEB"] + 2] = sms["theta"], sms["delta"]
+            rf[fo["SCE"] : fo["SCE"] + n_se] = sms["c"]
+            rf[fo["SML"] : fo["SML"] + 3 * n_s] = sms["ml"].ravel()
+            rf[fo["SDINV"] : fo["SDINV"] + 3 * n_s] = sms["dinv"].ravel()
+            rf[fo["SCHEB"] : fo["SCHEB"] + 2] = sms["theta"], sms["delta"]
         # ---- run data (i32)
         cdof = part.flat_dofs_to_internal(contact.points.dofs.reshape(n_steps + 1, n_w, 4))
         odof = part.flat_dofs_to_internal(out_d)
-        isizes = dict(CDOF=cdof.size, ODOF=max(odof.size, 1), SPDOF=max(len(op.spring_dofs), 1), PREV=4 * n_w,
-                      SNODE=n_s, SCONN=4 * n_se)
+        isizes = dict(
+            CDOF=cdof.size,
+            ODOF=max(odof.size, 1),
+            SPDOF=max(len(op.spring_dofs), 1),
+            PREV=4 * n_w,
+            SNODE=n_s,
+            SCONN=4 * n_se,
+        )
         io = _offsets(isizes, start=xk.R_LEN)
         ri = np.zeros(io["_end"] + 1, dtype=np.int64)
-        ri[io["CDOF"]:io["CDOF"] + cdof.size] = cdof.ravel()
-        ri[io["ODOF"]:io["ODOF"] + odof.size] = odof.ravel()
-        ri[io["SPDOF"]:io["SPDOF"] + len(op.spring_dofs)] = op.spring_dofs
+        ri[io["CDOF"] : io["CDOF"] + cdof.size] = cdof.ravel()
+        ri[io["ODOF"] : io["ODOF"] + odof.size] = odof.ravel()
+        ri[io["SPDOF"] : io["SPDOF"] + len(op.spring_dofs)] = op.spring_dofs
         if sms is not None:
-            ri[io["SNODE"]:io["SNODE"] + n_s] = sms["nodes"]
-            ri[io["SCONN"]:io["SCONN"] + 4 * n_se] = sms["conn"].ravel()
-        head = {xk.R_N: n_steps, xk.R_W: n_w, xk.R_NV: n_v, xk.R_NOUT: n_out, xk.R_OK: k_out,
-                xk.R_NSPR: len(op.spring_dofs),
-                xk.R_NBB: self.n_bb, xk.R_BBS: BOUNDARY_BLOCK, xk.R_HW: hw, xk.R_NS: n_s, xk.R_NSE: n_se,
-                xk.R_SMSK: 0 if sms is None else int(bridge.mass_scaling.iterations)}
+            ri[io["SNODE"] : io["SNODE"] + n_s] = sms["nodes"]
+            ri[io["SCONN"] : io["SCONN"] + 4 * n_se] = sms["conn"].ravel()
+        head = {
+            xk.R_N: n_steps,
+            xk.R_W: n_w,
+            xk.R_NV: n_v,
+            xk.R_NOUT: n_out,
+            xk.R_OK: k_out,
+            xk.R_NSPR: len(op.spring_dofs),
+            xk.R_NBB: self.n_bb,
+            xk.R_BBS: BOUNDARY_BLOCK,
+            xk.R_HW: hw,
+            xk.R_NS: n_s,
+            xk.R_NSE: n_se,
+            xk.R_SMSK: 0 if sms is None else int(bridge.mass_scaling.iterations),
+        }
         for name, val in io.items():
             if name != "_end":
                 head[getattr(xk, "R_" + name)] = val
@@ -345,8 +415,10 @@ class _Run:
         for k, v in head.items():
             ri[k] = v
         if max(len(st), len(rf), int(ri.max(initial=0)), len(ri)) >= 2**31:
-            raise InputError(f"explicit: {n_steps} steps x {n_w} wheels exceed the kernel's 32-bit indexing; "
-                             "split the run or raise dt_s")
+            raise InputError(
+                f"explicit: {n_steps} steps x {n_w} wheels exceed the kernel's 32-bit indexing; "
+                "split the run or raise dt_s"
+            )
         self.ri = np.ascontiguousarray(ri.astype(np.int32))
         self.st, self.rf = st, rf
         self.so, self.fo = so, fo
@@ -361,9 +433,9 @@ class _Run:
         return launch
 
     def peak_and_reset(self) -> float:
-        a = self.st[self.so["CMAX"]:self.so["CMAX"] + self.n_chunks]
-        b = self.st[self.so["BMAX"]:self.so["BMAX"] + max(self.n_bb, 1)]
-        c = self.st[self.so["SMAX"]:self.so["SMAX"] + 1]
+        a = self.st[self.so["CMAX"] : self.so["CMAX"] + self.n_chunks]
+        b = self.st[self.so["BMAX"] : self.so["BMAX"] + max(self.n_bb, 1)]
+        c = self.st[self.so["SMAX"] : self.so["SMAX"] + 1]
         peak = max(float(a.max(initial=0.0)), float(b.max(initial=0.0)), float(c[0]))
         a[:] = 0.0
         b[:] = 0.0
@@ -371,19 +443,22 @@ class _Run:
         return peak
 
     def u_internal(self) -> np.ndarray:
-        return self.st[self.so["U"]:self.so["U"] + 6 * self.n].reshape(self.n, 6)
+        return self.st[self.so["U"] : self.so["U"] + 6 * self.n].reshape(self.n, 6)
 
     def v_internal(self) -> np.ndarray:
-        return self.st[self.so["V"]:self.so["V"] + 6 * self.n].reshape(self.n, 6)
+        return self.st[self.so["V"] : self.so["V"] + 6 * self.n].reshape(self.n, 6)
 
     def histories(self) -> Histories:
-        h = self.rf[self.fo["HIST"]:self.fo["HIST"] + (self.n_steps + 1) * self.hw].reshape(self.n_steps + 1, self.hw)
+        h = self.rf[self.fo["HIST"] : self.fo["HIST"] + (self.n_steps + 1) * self.hw].reshape(self.n_steps + 1, self.hw)
         no, nv = self.n_out, self.n_v
-        return Histories(deck_m=h[:, :no].copy(), deck_acceleration_m_s2=h[:, no:2 * no].copy(),
-                         vehicle_dofs=h[:, 2 * no:2 * no + nv].copy(),
-                         vehicle_accelerations=h[:, 2 * no + nv:2 * no + 2 * nv].copy(),
-                         force_n=h[:, 2 * no + 2 * nv:].copy(),
-                         in_contact=np.ones((self.n_steps + 1, self.n_w), dtype=bool))
+        return Histories(
+            deck_m=h[:, :no].copy(),
+            deck_acceleration_m_s2=h[:, no : 2 * no].copy(),
+            vehicle_dofs=h[:, 2 * no : 2 * no + nv].copy(),
+            vehicle_accelerations=h[:, 2 * no + nv : 2 * no + 2 * nv].copy(),
+            force_n=h[:, 2 * no + 2 * nv :].copy(),
+            in_contact=np.ones((self.n_steps + 1, self.n_w), dtype=bool),
+        )
 
 
 def _scaling_data(system: FreeSystem, part, scaling: MassScaling) -> dict:
@@ -402,8 +477,15 @@ def _scaling_data(system: FreeSystem, part, scaling: MassScaling) -> dict:
     dinv = np.where(free, 1.0 / np.where(free, diag, 1.0), 0.0)
     lo = float((ml / np.where(free, diag, 1.0))[free].min())
     hi = float(((ml + added[:, None]) / np.where(free, diag, 1.0))[free].max())
-    return dict(nodes=nodes.astype(np.int64), conn=local.astype(np.int64), c=c, ml=ml, dinv=dinv,
-                theta=0.5 * (hi + lo), delta=max(0.5 * (hi - lo), 1e-12))
+    return dict(
+        nodes=nodes.astype(np.int64),
+        conn=local.astype(np.int64),
+        c=c,
+        ml=ml,
+        dinv=dinv,
+        theta=0.5 * (hi + lo),
+        delta=max(0.5 * (hi - lo), 1e-12),
+    )
 
 
 def _offsets(sizes: dict, start: int = 0) -> dict:
@@ -415,14 +497,19 @@ def _offsets(sizes: dict, start: int = 0) -> dict:
     return out
 
 
-def integrate(bridge: ExplicitBridge, contact: ContactHistory, separation: bool = False,
-              on_step: Callable[[int, np.ndarray], None] | None = None) -> Histories:
+def integrate(
+    bridge: ExplicitBridge,
+    contact: ContactHistory,
+    separation: bool = False,
+    on_step: Callable[[int, np.ndarray], None] | None = None,
+) -> Histories:
     """Advance bridge + vehicles explicitly (the signature of
     :func:`tivbi.vbi.newmark.integrate`; wheels cannot lift off here).
     ``on_step(j, u)``: see :class:`ExplicitBridge` (``state_every``)."""
     if separation:
-        raise InputError("analysis.separation = true: wheel lift-off is available with the modal and implicit "
-                         "methods, not explicit")
+        raise InputError(
+            "analysis.separation = true: wheel lift-off is available with the modal and implicit methods, not explicit"
+        )
     system = bridge.system
     dt = contact.dt_s
     stable = bridge.stable_dt_s if bridge.stable_dt_s is not None else stable_step_s(system, safety=1.0)

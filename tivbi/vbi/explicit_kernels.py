@@ -31,6 +31,7 @@ array (``stiff``).
 The pools (one i32 ``ri`` and two f64 ``st`` (state), ``rf`` (run data) arrays,
 offsets in the ``R_*`` header of ``ri``) keep the argument count small.
 """
+
 import taichi as ti
 
 from tivbi.fem.operator import (
@@ -56,12 +57,62 @@ from tivbi.fem.operator import (
 )
 
 # ---- header of the run's i32 pool ``ri`` ----------------------------------------
-(R_J0, R_NSUB, R_N, R_W, R_NV, R_NOUT, R_OK, R_NSPR, R_NBB, R_BBS,
- R_CDOF, R_ODOF, R_SPDOF, R_PREV,
- R_CON, R_HIST, R_HW, R_VEH, R_OW, R_SPK, R_DT, R_ALPHA, R_BETA,
- R_U, R_V, R_MINV, R_SLOT, R_ACC, R_FEXT, R_Y, R_YV, R_DYN, R_FORCE, R_RHS, R_YA, R_VSAVE, R_CMAX, R_BMAX,
- R_NS, R_NSE, R_SMSK, R_SNODE, R_SCONN, R_SCE, R_SML, R_SDINV, R_SCHEB, R_SVOLD, R_SX, R_SR, R_SD, R_SY, R_SMAX,
- R_LEN) = range(54)
+(
+    R_J0,
+    R_NSUB,
+    R_N,
+    R_W,
+    R_NV,
+    R_NOUT,
+    R_OK,
+    R_NSPR,
+    R_NBB,
+    R_BBS,
+    R_CDOF,
+    R_ODOF,
+    R_SPDOF,
+    R_PREV,
+    R_CON,
+    R_HIST,
+    R_HW,
+    R_VEH,
+    R_OW,
+    R_SPK,
+    R_DT,
+    R_ALPHA,
+    R_BETA,
+    R_U,
+    R_V,
+    R_MINV,
+    R_SLOT,
+    R_ACC,
+    R_FEXT,
+    R_Y,
+    R_YV,
+    R_DYN,
+    R_FORCE,
+    R_RHS,
+    R_YA,
+    R_VSAVE,
+    R_CMAX,
+    R_BMAX,
+    R_NS,
+    R_NSE,
+    R_SMSK,
+    R_SNODE,
+    R_SCONN,
+    R_SCE,
+    R_SML,
+    R_SDINV,
+    R_SCHEB,
+    R_SVOLD,
+    R_SX,
+    R_SR,
+    R_SD,
+    R_SY,
+    R_SMAX,
+    R_LEN,
+) = range(54)
 # selective mass scaling (S: the nodes of the scaled elements; translations only):
 # R_NS nodes (ri[R_SNODE..] internal ids), R_NSE elements (ri[R_SCONN..] 4 S-local ids each),
 # rf: c_e (R_SCE), lumped mass (R_SML, 3 per node), 1 / diag(M_s) (R_SDINV; 0 at fixed DOFs),
@@ -228,8 +279,18 @@ def node_update(ri: ti.template(), st: ti.template(), n, force, kick, damp, dt, 
 
 
 @ti.func
-def element_pass(opi: ti.template(), kd: ti.template(), ri: ti.template(), st: ti.template(), c, kick, damp, dt,
-                 beta, stiff: ti.template()):
+def element_pass(
+    opi: ti.template(),
+    kd: ti.template(),
+    ri: ti.template(),
+    st: ti.template(),
+    c,
+    kick,
+    damp,
+    dt,
+    beta,
+    stiff: ti.template(),
+):
     """Chunk c: interior nodes' damping factor, every element's product into the
     interior nodes (or slots), interior nodes' drift; returns max |u| of its nodes."""
     row = opi[H_CHUNKS] + CHUNK_ROW * c
@@ -443,8 +504,11 @@ def advance(
 
 
 @ti.kernel
-def finish(ri: ti.types.ndarray(dtype=ti.i32, ndim=1), rf: ti.types.ndarray(dtype=ti.f64, ndim=1),
-           st: ti.types.ndarray(dtype=ti.f64, ndim=1)):
+def finish(
+    ri: ti.types.ndarray(dtype=ti.i32, ndim=1),
+    rf: ti.types.ndarray(dtype=ti.f64, ndim=1),
+    st: ti.types.ndarray(dtype=ti.f64, ndim=1),
+):
     """After the extra advance of step N: the output accelerations of step N."""
     for _ in range(1):
         output_accelerations(ri, rf, st, ri[R_N] + 1)

@@ -233,8 +233,9 @@ def time_grid(case: Case, bridge: DeckBridge, method: str | None = None) -> np.n
             )
     elif method == "explicit":
         freqs = bridge.model.modes(2)[0] if an.damping_ratio else None
-        dt = 0.8 * explicit.stable_step_s(bridge.model.system(), 1.0,
-                                          rayleigh=rayleigh_coefficients(an.damping_ratio, freqs))
+        dt = 0.8 * explicit.stable_step_s(
+            bridge.model.system(), 1.0, rayleigh=rayleigh_coefficients(an.damping_ratio, freqs)
+        )
     else:
         cutoff = an.cutoff_hz if an.cutoff_hz is not None else _default_cutoff_hz(case, traffic)
         dt = _default_dt_s(case, traffic, cutoff)
@@ -333,9 +334,13 @@ def simulate(case: Case, bridge: DeckBridge, method: str | None = None) -> Resul
     elif method == "implicit":
         solver = ImplicitBridge(system, dt, contact.points, outputs, rayleigh, lumped)
     else:
-        solver = explicit.ExplicitBridge(system, outputs, rayleigh,
-                                         explicit.stable_step_s(system, 1.0, rayleigh=rayleigh),
-                                         state_every=case.output.snapshot_every)
+        solver = explicit.ExplicitBridge(
+            system,
+            outputs,
+            rayleigh,
+            explicit.stable_step_s(system, 1.0, rayleigh=rayleigh),
+            state_every=case.output.snapshot_every,
+        )
     integrate = explicit.integrate if method == "explicit" else newmark.integrate
     states = []
     every = case.output.snapshot_every
