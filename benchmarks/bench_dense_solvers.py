@@ -92,7 +92,7 @@ def one(h: float, backend: str, modes: int, arpack: bool) -> dict:
     rec["solve_64_s"] = _best(lambda: fac.solve(rhs64), 2)
     u = fac.solve(f1)
     rec["residual"] = float(np.linalg.norm(k @ u - f1) / np.linalg.norm(f1))
-    del rhs64, u
+    del u
     rec["peak_solves_gb"] = _peak_gb()
     if modes:
         rss0 = _rss_gb()
