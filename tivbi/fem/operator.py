@@ -32,7 +32,7 @@ import taichi as ti
 
 from tivbi import backend
 from tivbi.fem.renumber import Partition, partition
-from tivbi.fem.shell_kernels import PACKED, packed_index, q_transpose_times
+from tivbi.fem.shell_kernels import PACKED, from_flat, packed_index, to_flat
 
 # ---------------------------------------------------------------------------
 # generic element sets (products callbacks): two kernels
@@ -158,17 +158,7 @@ def shell_product(kd: ti.template(), kb, gb, ue):
     The same arithmetic as shell_kernels.shell_stiffness_products."""
     rot = ti.Matrix([[ti.cast(kd[gb + 3 * i + j], ti.f64) for j in ti.static(range(3))] for i in ti.static(range(3))])
     zl = ti.Vector([ti.cast(kd[gb + 9 + a], ti.f64) for a in ti.static(range(4))])
-    um = ti.Vector.zero(ti.f64, 12)
-    ub = ti.Vector.zero(ti.f64, 12)
-    for a in ti.static(range(4)):
-        tl = rot @ ti.Vector([ue[6 * a], ue[6 * a + 1], ue[6 * a + 2]])
-        rl = rot @ ti.Vector([ue[6 * a + 3], ue[6 * a + 4], ue[6 * a + 5]])
-        um[3 * a] = tl[0] - zl[a] * rl[1]
-        um[3 * a + 1] = tl[1] + zl[a] * rl[0]
-        um[3 * a + 2] = rl[2]
-        ub[3 * a] = tl[2]
-        ub[3 * a + 1] = rl[0]
-        ub[3 * a + 2] = rl[1]
+    um, ub = to_flat(rot, zl, ue)
     ym = ti.Vector.zero(ti.f64, 12)
     yb = ti.Vector.zero(ti.f64, 12)
     for j in ti.static(range(12)):
@@ -176,13 +166,7 @@ def shell_product(kd: ti.template(), kb, gb, ue):
             p = ti.static(packed_index(min(i, j), max(i, j)))
             ym[i] += ti.cast(kd[kb + p], ti.f64) * um[j]
             yb[i] += ti.cast(kd[kb + PACKED + p], ti.f64) * ub[j]
-    out = ti.Vector.zero(ti.f64, 24)
-    for a in ti.static(range(4)):
-        fl = ti.Vector([ym[3 * a], ym[3 * a + 1], yb[3 * a], yb[3 * a + 1], yb[3 * a + 2], ym[3 * a + 2]])
-        fg = q_transpose_times(fl, rot, zl[a])
-        for c in ti.static(range(6)):
-            out[6 * a + c] = fg[c]
-    return out
+    return from_flat(rot, zl, ym, yb)
 
 
 @ti.func
