@@ -31,6 +31,13 @@ def test_box_girder_modal_implicit_explicit_peak_midspan_deflection_agree_within
     assert peaks["explicit"] == pytest.approx(peaks["modal"], rel=0.02)
 
 
+def test_stress_peaks_of_every_monitoring_point_explicit_vs_implicit_within_3pct(runs):
+    explicit, implicit = _stress_peaks(runs["explicit"]), _stress_peaks(runs["implicit"])
+    assert len(explicit) == 5 and explicit.keys() == implicit.keys()
+    for name in explicit:
+        assert explicit[name] == pytest.approx(implicit[name], rel=0.03), name
+
+
 def test_box_girder_implicit_vs_modal_midspan_history_within_3pct_rms(runs):
     a, b = runs["modal"].midspan_deflection_m, runs["implicit"].midspan_deflection_m
     assert np.sqrt(np.mean((a - b) ** 2)) < 0.03 * np.sqrt(np.mean(b**2))
@@ -82,23 +89,27 @@ def test_deck_surface_rejects_models_without_deck():
 
 
 @pytest.fixture(scope="module")
-def damped_runs():
-    """The default case with 2 % Rayleigh damping at the first two modes. Undamped, the
-    implicit method keeps the high-frequency vibration that the wheel loads excite as
-    they pass from element to element (their consistent loads have kinks at the
-    element edges): on the bottom slab's bottom fibre it is 5.6 % of the peak even at
-    10 km/h, numerical noise that the modal method filters out above its cut-off."""
-    case = presets.case("paper", h=0.5, damping_ratio=0.02, fields={"analysis.approach_m": 3.0})
+def default_runs():
+    """The default (undamped) paper case on the test mesh, modal and implicit. The
+    tyres' 0.2 m contact length keeps the wheel loads smooth as they cross element
+    edges; with point contacts the implicit bottom-fibre stress carries 4-5 % of
+    200-2000 Hz vibration of the mesh's highest modes, which the modal method
+    leaves out above its cut-off (docs/stresses.md)."""
+    case = presets.case("paper", h=0.5, fields={"analysis.approach_m": 3.0})
+    assert case.vehicles[0].contact_length_m == 0.2 and case.analysis.damping_ratio == 0.0
     return {m: simulate_case(case, m) for m in ("modal", "implicit")}
 
 
-def test_stress_peaks_of_every_monitoring_point_modal_vs_implicit_within_2pct(damped_runs):
-    modal, implicit = damped_runs["modal"], damped_runs["implicit"]
-    names = [m.case.name for m in modal.monitors]
-    assert len(names) == 5 and names == [m.case.name for m in implicit.monitors]
-    for j, name in enumerate(names):
-        a, b = np.abs(modal.stresses[:, j]).max(), np.abs(implicit.stresses[:, j]).max()
-        assert a == pytest.approx(b, rel=0.02), name
+def _stress_peaks(result):
+    return {m.case.name: np.abs(result.stresses[:, j]).max() for j, m in enumerate(result.monitors)}
+
+
+def test_stress_peaks_of_every_monitoring_point_modal_vs_implicit_within_2pct(default_runs):
+    modal, implicit = (_stress_peaks(default_runs[m]) for m in ("modal", "implicit"))
+    assert len(modal) == 5 and modal.keys() == implicit.keys()
+    for name in modal:
+        assert modal[name] == pytest.approx(implicit[name], rel=0.02), name
+    modal, implicit = default_runs["modal"], default_runs["implicit"]
     np.testing.assert_allclose(
         modal.static_stresses, implicit.static_stresses, rtol=0, atol=1e-9 * np.abs(implicit.static_stresses).max()
     )

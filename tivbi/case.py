@@ -85,14 +85,16 @@ class BridgeCase:
 @dataclass(frozen=True)
 class VehicleCase:
     """A vehicle preset name or TOML path, its speed (km/h), lane centre y (m),
-    direction (+1 towards +x, -1), and start x of its centre of mass (m; None: the
-    leading axle ``analysis.approach_m`` before the deck)."""
+    direction (+1 towards +x, -1), start x of its centre of mass (m; None: the
+    leading axle ``analysis.approach_m`` before the deck), and each tyre's contact
+    length along x (m; 0: point contact; its force is spread evenly over it)."""
 
     vehicle: str = "truck-3d-table4"
     speed_kmh: float = 60.0
     lane_y_m: float = 0.0
     direction: int = 1
     start_x_m: float | None = None
+    contact_length_m: float = 0.0
 
     def __post_init__(self):
         w = "vehicles"
@@ -108,6 +110,7 @@ class VehicleCase:
         if self.direction not in (1, -1) or isinstance(self.direction, bool):
             raise InputError(f"{w}.direction = {self.direction!r}: accepted 1 (towards +x) or -1")
         object.__setattr__(self, "start_x_m", _number(w, "start_x_m", self.start_x_m, allow_none=True))
+        object.__setattr__(self, "contact_length_m", _number(w, "contact_length_m", self.contact_length_m, 0.0))
 
 
 @dataclass(frozen=True)

@@ -12,6 +12,7 @@ ALIASES = {
     "speed_kmh": "vehicles.speed_kmh",
     "vehicle": "vehicles.vehicle",
     "lane_y_m": "vehicles.lane_y_m",
+    "contact_length_m": "vehicles.contact_length_m",
     "grade": "roughness.grade",
     "tracks": "roughness.tracks",
     "seed": "roughness.seed",

@@ -9,6 +9,13 @@ dw/dx; a tyre force F (downward) goes onto the same DOFs as -F weight_k
 
 * shells: bilinear N_a of the 4 nodes' uz;
 * beams along x: cubic Hermite on (uz, ry) of the 2 nodes (ry = -dw/dx).
+
+A tyre with a contact length b (m) along x acts as the mean of these rows over
+[x - b/2, x + b/2] (:meth:`DeckSurface.patch_points`): its force is spread evenly
+over the length and the deck displacement under it is the mean there. Two Gauss
+points on each piece between the element edges the length crosses make the mean
+exact for the bilinear and cubic interpolation, so the load on a node varies
+smoothly (C1) as the wheel passes, where a point load's has kinks at every edge.
 """
 
 from __future__ import annotations
@@ -106,6 +113,19 @@ class DeckSurface:
         nat[pid] = xi
         return elem, nat
 
+    def _edges_x(self, y0: float) -> np.ndarray:
+        """Sorted x (m) where the line y = y0 crosses the deck elements' edges."""
+        if self.kind == "beam":
+            return np.unique(np.r_[self._x0, self._x1])
+        a = self._quad_xy
+        b = np.roll(a, -1, axis=1)
+        ya, yb = a[..., 1] - y0, b[..., 1] - y0
+        cross = (ya * yb <= 0.0) & (ya != yb)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            xc = a[..., 0] + (-ya) / (yb - ya) * (b[..., 0] - a[..., 0])
+        along = (ya == 0.0) & (yb == 0.0)
+        return np.unique(np.r_[xc[cross], a[..., 0][along], b[..., 0][along]])
+
     # ---- public -----------------------------------------------------------
     def points(self, x_m, y_m) -> DeckPoints:
         """Interpolation data at points (x_m, y_m) (same shape, m)."""
@@ -158,6 +178,81 @@ class DeckSurface:
             slopes.reshape(shape + (4,)),
             on.reshape(shape),
         )
+
+    def patch_points(self, x_m, y_m, length_m) -> DeckPoints:
+        """Interpolation at points (x_m, y_m) averaged over a contact length
+        ``length_m`` (m, >= 0, broadcast to the points) along x: the rows of a tyre
+        whose force is spread evenly over that length. ``on_deck`` is the centre's."""
+        x = np.asarray(x_m, dtype=float)
+        y = np.broadcast_to(np.asarray(y_m, dtype=float), x.shape)
+        b = np.broadcast_to(np.asarray(length_m, dtype=float), x.shape)
+        if not np.isfinite(b).all() or (b < 0.0).any():
+            raise InputError(f"contact length: {b[~(np.isfinite(b) & (b >= 0.0))].ravel()[0]!r} m; accepted: >= 0 m")
+        if not (b > 0.0).any():
+            return self.points(x, y)
+        shape = x.shape
+        x, y, b = x.ravel(), y.ravel(), b.ravel()
+        on_deck = self.points(x, y).on_deck
+        lo_m, hi_m = x - 0.5 * b, x + 0.5 * b
+        lines, line_of = np.unique(y, return_inverse=True)
+        pieces = []
+        for k, y0 in enumerate(lines):  # one per wheel track
+            sel = np.flatnonzero(line_of == k)
+            edges = self._edges_x(float(y0))
+            first = np.searchsorted(edges, lo_m[sel], side="right")
+            count = np.searchsorted(edges, hi_m[sel], side="left") - first
+            pieces.append((sel, edges, first, count))
+        n_cut = max(int(c.max(initial=0)) for *_, c in pieces)
+        cuts = np.repeat(hi_m[:, None], n_cut, axis=1)
+        for sel, edges, first, count in pieces:
+            if not len(edges):  # a track beside the deck: no cuts
+                continue
+            j = np.arange(n_cut)
+            inner = j < count[:, None]
+            cuts[sel] = np.where(inner, edges[np.minimum(first[:, None] + j, len(edges) - 1)], hi_m[sel, None])
+        ends = np.concatenate([lo_m[:, None], cuts, hi_m[:, None]], axis=1)  # (m, n_cut + 2), ascending
+        mid, half = 0.5 * (ends[:, 1:] + ends[:, :-1]), 0.5 * (ends[:, 1:] - ends[:, :-1])
+        g = half / np.sqrt(3.0)
+        sx = np.concatenate([mid - g, mid + g], axis=1)  # (m, q) Gauss points
+        share = np.where(b[:, None] > 0.0, np.concatenate([half, half], axis=1) / np.where(b > 0, b, 1.0)[:, None], 0.0)
+        share[b == 0.0, 0] = 1.0  # a point contact: the centre row alone
+        sx[b == 0.0, 0] = x[b == 0.0]
+        q = sx.shape[1]
+        pts = self.points(sx, np.repeat(y[:, None], q, axis=1))
+        dofs = pts.dofs.reshape(len(x), -1)
+        weights = (pts.weights * share[..., None]).reshape(len(x), -1)
+        slopes = (pts.slopes * share[..., None]).reshape(len(x), -1)
+        dofs, weights, slopes = _merge_rows(dofs, weights, slopes)
+        width = dofs.shape[1]
+        return DeckPoints(
+            dofs.reshape(shape + (width,)),
+            weights.reshape(shape + (width,)),
+            slopes.reshape(shape + (width,)),
+            on_deck.reshape(shape),
+        )
+
+
+def _merge_rows(dofs: np.ndarray, *values: np.ndarray):
+    """Rows (m, k) with repeated DOFs summed into one entry each; rows padded (with
+    their last DOF and zero values) to the widest."""
+    order = np.argsort(dofs, axis=1, kind="stable")
+    d = np.take_along_axis(dofs, order, axis=1)
+    new = np.ones_like(d, dtype=bool)
+    new[:, 1:] = d[:, 1:] != d[:, :-1]
+    slot = np.cumsum(new, axis=1) - 1
+    width = int(slot.max(initial=0)) + 1
+    rows = np.repeat(np.arange(len(d)), d.shape[1])
+    out_d = np.zeros((len(d), width), dtype=dofs.dtype)
+    out_d[rows, slot.ravel()] = d.ravel()
+    last = slot[:, -1]
+    pad = np.arange(width) > last[:, None]
+    out_d = np.where(pad, out_d[np.arange(len(d)), last][:, None], out_d)
+    merged = []
+    for v in values:
+        acc = np.zeros((len(d), width))
+        np.add.at(acc, (rows, slot.ravel()), np.take_along_axis(v, order, axis=1).ravel())
+        merged.append(acc)
+    return (out_d, *merged)
 
 
 def _inverse_bilinear(quad_xy: np.ndarray, p: np.ndarray, iterations: int = 12) -> np.ndarray:

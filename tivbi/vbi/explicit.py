@@ -323,10 +323,11 @@ class _Run:
         st[so["Y"] : so["Y"] + n_v] = contact.initial_vehicle_state()
         # ---- run data (f64): contact per step, histories, vehicles, outputs, springs, scalars
         hw = 2 * n_out + 2 * n_v + n_w
+        wk = contact.points.dofs.shape[-1]
         con = np.concatenate(
             [
-                contact.points.weights.reshape(n_steps + 1, n_w, 4),
-                contact.points.slopes.reshape(n_steps + 1, n_w, 4),
+                contact.points.weights.reshape(n_steps + 1, n_w, wk),
+                contact.points.slopes.reshape(n_steps + 1, n_w, wk),
                 contact.road_m[..., None],
                 contact.road_rate_m_s[..., None],
             ],
@@ -371,13 +372,13 @@ class _Run:
             rf[fo["SDINV"] : fo["SDINV"] + 3 * n_s] = sms["dinv"].ravel()
             rf[fo["SCHEB"] : fo["SCHEB"] + 2] = sms["theta"], sms["delta"]
         # ---- run data (i32)
-        cdof = part.flat_dofs_to_internal(contact.points.dofs.reshape(n_steps + 1, n_w, 4))
+        cdof = part.flat_dofs_to_internal(contact.points.dofs.reshape(n_steps + 1, n_w, wk))
         odof = part.flat_dofs_to_internal(out_d)
         isizes = dict(
             CDOF=cdof.size,
             ODOF=max(odof.size, 1),
             SPDOF=max(len(op.spring_dofs), 1),
-            PREV=4 * n_w,
+            PREV=wk * n_w,
             SNODE=n_s,
             SCONN=4 * n_se,
         )
@@ -392,6 +393,7 @@ class _Run:
         head = {
             xk.R_N: n_steps,
             xk.R_W: n_w,
+            xk.R_WK: wk,
             xk.R_NV: n_v,
             xk.R_NOUT: n_out,
             xk.R_OK: k_out,

@@ -111,8 +111,9 @@ from tivbi.fem.operator import (
     R_SD,
     R_SY,
     R_SMAX,
+    R_WK,
     R_LEN,
-) = range(54)
+) = range(55)
 # selective mass scaling (S: the nodes of the scaled elements; translations only):
 # R_NS nodes (ri[R_SNODE..] internal ids), R_NSE elements (ri[R_SCONN..] 4 S-local ids each),
 # rf: c_e (R_SCE), lumped mass (R_SML, 3 per node), 1 / diag(M_s) (R_SDINV; 0 at fixed DOFs),
@@ -120,8 +121,9 @@ from tivbi.fem.operator import (
 # st: v before the step (R_SVOLD), iterate, residual, direction, product (R_SX .. R_SY), max |u| (R_SMAX)
 # a history row (R_HW columns): deck outputs (R_NOUT), their accelerations (R_NOUT),
 # vehicle DOFs (R_NV), vehicle accelerations (R_NV), tyre forces (R_W)
-#: floats per wheel and step in the contact block of ``rf``: weights (4), slopes (4), road, rate
-CONTACT_PER_WHEEL = 10
+# a wheel's deck row has R_WK entries (4 for a point contact, more over a contact
+# length); per wheel and step the contact block of ``rf`` holds its weights (R_WK),
+# slopes (R_WK), road and road rate (2 * R_WK + 2 floats), ri[R_CDOF..] its DOFs (R_WK)
 #: the value max |u| is set to when u is not finite
 NOT_FINITE = 1.0e300
 
@@ -135,19 +137,20 @@ def wheel_forces(ri: ti.template(), rf: ti.template(), st: ti.template(), j):
     veh = ri[R_VEH]
     ol = veh + 3 * nv * nv
     ok = ol + nw * nv
+    wk = ri[R_WK]
     for w in range(nw):
-        cb = ri[R_CON] + (j * nw + w) * CONTACT_PER_WHEEL
-        db = ri[R_CDOF] + (j * nw + w) * 4
+        cb = ri[R_CON] + (j * nw + w) * (2 * wk + 2)
+        db = ri[R_CDOF] + (j * nw + w) * wk
         s = 0.0
         sd = 0.0
         ss = 0.0
-        for k in ti.static(range(4)):
+        for k in range(wk):
             d = ri[db + k]
             s += rf[cb + k] * st[ou + d]
             sd += rf[cb + k] * st[ov + d]
-            ss += rf[cb + 4 + k] * st[ou + d]
+            ss += rf[cb + wk + k] * st[ou + d]
         kt, ct, ps, cv = rf[ok + w], rf[ok + nw + w], rf[ok + 2 * nw + w], rf[ok + 3 * nw + w]
-        dyn = kt * (s + rf[cb + 8]) + ct * (sd + rf[cb + 9]) + cv * ss
+        dyn = kt * (s + rf[cb + 2 * wk]) + ct * (sd + rf[cb + 2 * wk + 1]) + cv * ss
         ly = 0.0
         lyv = 0.0
         for q in range(nv):
@@ -231,21 +234,21 @@ def bridge_loads(ri: ti.template(), rf: ti.template(), st: ti.template(), j, kic
     """Tyre loads -w_k P (consistent nodal loads) and spring forces -k u at step j:
     as velocity impulses kick M^-1 f (times ``scale`` = 1 / (1 - kick alpha), which
     the chunk pass multiplies back), or (``stiff``) into the node force array."""
-    nw = ri[R_W]
+    nw, wk = ri[R_W], ri[R_WK]
     om = ri[R_MINV]
     if ti.static(stiff):
-        for k in range(4 * nw):  # clear the previous step's wheel DOFs
+        for k in range(wk * nw):  # clear the previous step's wheel DOFs
             st[ri[R_FEXT] + ri[ri[R_PREV] + k]] = 0.0
     for w in range(nw):
-        db = ri[R_CDOF] + (j * nw + w) * 4
-        cb = ri[R_CON] + (j * nw + w) * CONTACT_PER_WHEEL
+        db = ri[R_CDOF] + (j * nw + w) * wk
+        cb = ri[R_CON] + (j * nw + w) * (2 * wk + 2)
         f = st[ri[R_FORCE] + w]
-        for k in ti.static(range(4)):
+        for k in range(wk):
             d = ri[db + k]
             load = -rf[cb + k] * f
             if ti.static(stiff):
                 st[ri[R_FEXT] + d] = st[ri[R_FEXT] + d] + load
-                ri[ri[R_PREV] + 4 * w + k] = d
+                ri[ri[R_PREV] + wk * w + k] = d
             else:
                 st[ri[R_V] + d] = st[ri[R_V] + d] + kick * st[om + d] * load * scale
     for k in range(ri[R_NSPR]):

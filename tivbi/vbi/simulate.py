@@ -125,7 +125,9 @@ def traffic_of(case: Case, deck_x_m: tuple[float, float]) -> Traffic:
             start = deck_x_m[0] - case.analysis.approach_m - lead
         else:
             start = deck_x_m[1] + case.analysis.approach_m + lead
-        runs.append(VehicleRun(vehicle, kmh_to_m_s(vc.speed_kmh), vc.lane_y_m, vc.direction, start))
+        runs.append(
+            VehicleRun(vehicle, kmh_to_m_s(vc.speed_kmh), vc.lane_y_m, vc.direction, start, vc.contact_length_m)
+        )
     _check_apart(runs)
     return Traffic(tuple(runs))
 
