@@ -11,12 +11,14 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import platform
 import resource
 import time
 from pathlib import Path
 
 import numpy as np
+from bench_operator import best_of  # this folder's timing helper
 
 from tivbi import backend, presets
 from tivbi.case import StressCase
@@ -24,15 +26,6 @@ from tivbi.pipeline import bridge_of, forget_bridges, simulate_case
 
 RESULTS = Path(__file__).parent / "results"
 REPEAT = 5
-
-
-def best_of(f, repeat: int = REPEAT) -> float:
-    times = []
-    for _ in range(repeat):
-        t = time.perf_counter()
-        f()
-        times.append(time.perf_counter() - t)
-    return min(times)
 
 
 def recovery_costs(h: float) -> dict:
@@ -43,9 +36,9 @@ def recovery_costs(h: float) -> dict:
     op = model.stiffness_operator()
     op.apply(u)  # compile and warm up
     model.shell_stress(u, "top")
-    t_ku = best_of(lambda: op.apply(u))
-    t_one = best_of(lambda: model.shell_stress(u, "top"))
-    t_three = best_of(lambda: [model.shell_stress(u, s) for s in ("top", "mid", "bottom")])
+    t_ku = best_of(lambda: op.apply(u), REPEAT)
+    t_one = best_of(lambda: model.shell_stress(u, "top"), REPEAT)
+    t_three = best_of(lambda: [model.shell_stress(u, s) for s in ("top", "mid", "bottom")], REPEAT)
     shells = np.linspace(0, len(model.shells) - 1, 10).astype(int)
     dofs, weights = model.stress_rows(shells, "bottom", "sxx")
     flat = u.ravel()
@@ -80,9 +73,10 @@ def ten_points() -> list[StressCase]:
 
 
 def monitored_run(h: float) -> dict:
-    """Wall time of the default case at h, modal, without and with 10 monitoring points."""
+    """Wall time of the default case at h, modal, without and with 10 monitoring points
+    (after an untimed run that builds the bridge and its modes, which both share)."""
     case = presets.case("paper", h=h)
-    bridge_of(case.bridge)  # built once, shared by both runs
+    simulate_case(case.replace({"output.stresses": ()}), "modal")
     out = {}
     for label, points in (("none", ()), ("ten", tuple(ten_points()))):
         c = case.replace({"output.stresses": points})
@@ -108,7 +102,8 @@ def main() -> None:
     meta = dict(
         machine=platform.node(),
         processor=platform.processor(),
-        threads=backend.threads(),
+        threads=backend.threads() or os.cpu_count(),
+        arch=backend.arch(),
         date=time.strftime("%Y-%m-%d %H:%M"),
     )
     RESULTS.mkdir(exist_ok=True)
@@ -117,7 +112,7 @@ def main() -> None:
         "# Cost of stress output",
         "",
         f"{meta['date']}, {meta['machine']}, {meta['threads']} thread(s): `python benchmarks/bench_stress.py`.",
-        f"Best of {REPEAT} calls each, paper girder at each h, Taichi on the CPU.",
+        f"Best of {REPEAT} calls each, paper girder at each h, Taichi arch {meta['arch']}.",
         "",
         "| h (m) | DOF | shells | K·u (ms) | stresses, 1 surface (ms) | 3 surfaces (ms) | 10 rows · u (µs) "
         "| 1 surface / K·u | 10 rows / K·u |",
@@ -131,7 +126,9 @@ def main() -> None:
         )
     lines += [
         "",
-        f"Default case (modal, h = {run['h_m']:g} m, {run['none']['steps']} steps), same process, bridge built once:",
+        f"Default case (modal, h = {run['h_m']:g} m, {run['none']['steps']} steps), same process, after a run that",
+        "built the bridge and its modes (both runs share them); the 10-point run also computes 10 more static",
+        "influence surfaces and a new flexibility block (the points' DOFs join the wheel paths'):",
         f"no monitoring points {run['none']['wall_s']:.1f} s, 10 points {run['ten']['wall_s']:.1f} s "
         f"(+{run['extra_s']:.1f} s, x{run['ratio']:.2f}); peak RSS of the benchmark {run['peak_rss_gib']:.2f} GiB.",
     ]
