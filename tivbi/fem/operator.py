@@ -182,26 +182,29 @@ def line_product(kd: ti.template(), lb, ue):
 
 
 @ti.func
-def gather_shell(opi: ti.template(), u: ti.template(), e):
-    """(24,) displacements of shell e's nodes and its 4 internal node ids."""
-    base = opi[H_SCONN] + 4 * e
-    nodes = ti.Vector([opi[base + a] for a in ti.static(range(4))])
-    ue = ti.Vector.zero(ti.f64, 24)
-    for a in ti.static(range(4)):
+def gather(opi: ti.template(), u: ti.template(), cb, e, nen: ti.template()):
+    """(6 nen,) displacements of element e (connectivity of nen internal node ids
+    each at opi[cb:]) and its node ids."""
+    nodes = ti.Vector([opi[cb + nen * e + a] for a in ti.static(range(nen))])
+    ue = ti.Vector.zero(ti.f64, 6 * nen)
+    for a in ti.static(range(nen)):
         for c in ti.static(range(6)):
             ue[6 * a + c] = u[nodes[a], c]
     return ue, nodes
 
 
 @ti.func
-def gather_line(opi: ti.template(), u: ti.template(), e):
-    base = opi[H_LCONN] + 2 * e
-    nodes = ti.Vector([opi[base + a] for a in ti.static(range(2))])
-    ue = ti.Vector.zero(ti.f64, 12)
-    for a in ti.static(range(2)):
-        for c in ti.static(range(6)):
-            ue[6 * a + c] = u[nodes[a], c]
-    return ue, nodes
+def scatter(opi: ti.template(), y: ti.template(), slots: ti.template(), sb, e, nodes, ye, nen: ti.template()):
+    """Add element e's product ye into y at its chunk-interior nodes and write the
+    rest to their slots (ids at opi[sb:], -1: interior)."""
+    for a in ti.static(range(nen)):
+        s = opi[sb + nen * e + a]
+        if s < 0:  # (y[i] += x on global memory would be an atomic add)
+            for r in ti.static(range(6)):
+                y[nodes[a], r] = y[nodes[a], r] + ye[6 * a + r]
+        else:
+            for r in ti.static(range(6)):
+                slots[s, r] = ye[6 * a + r]
 
 
 @ti.kernel
@@ -223,30 +226,14 @@ def _chunked_apply(
                 y[n, r] = 0.0
         if kind == SHELL:
             for e in range(e0, e1):
-                ue, nodes = gather_shell(opi, u, e)
+                ue, nodes = gather(opi, u, opi[H_SCONN], e, 4)
                 ye = shell_product(kd, opi[H_KLOC] + SHELL_COEFFS * e, opi[H_GEOM] + SHELL_GEOM * e, ue)
-                sb = opi[H_SSLOT] + 4 * e
-                for a in ti.static(range(4)):
-                    s = opi[sb + a]
-                    if s < 0:  # (y[i] += x on global memory would be an atomic add)
-                        for r in ti.static(range(6)):
-                            y[nodes[a], r] = y[nodes[a], r] + ye[6 * a + r]
-                    else:
-                        for r in ti.static(range(6)):
-                            slots[s, r] = ye[6 * a + r]
+                scatter(opi, y, slots, opi[H_SSLOT], e, nodes, ye, 4)
         else:
             for e in range(e0, e1):
-                ue, nodes = gather_line(opi, u, e)
+                ue, nodes = gather(opi, u, opi[H_LCONN], e, 2)
                 ye = line_product(kd, opi[H_LKE] + LINE_COEFFS * e, ue)
-                sb = opi[H_LSLOT] + 2 * e
-                for a in ti.static(range(2)):
-                    s = opi[sb + a]
-                    if s < 0:  # (y[i] += x on global memory would be an atomic add)
-                        for r in ti.static(range(6)):
-                            y[nodes[a], r] = y[nodes[a], r] + ye[6 * a + r]
-                    else:
-                        for r in ti.static(range(6)):
-                            slots[s, r] = ye[6 * a + r]
+                scatter(opi, y, slots, opi[H_LSLOT], e, nodes, ye, 2)
     for b in range(opi[H_NB]):
         node = opi[opi[H_BNODE] + b]
         acc = ti.Vector.zero(ti.f64, 6)

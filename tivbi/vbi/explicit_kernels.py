@@ -282,6 +282,54 @@ def node_update(ri: ti.template(), st: ti.template(), n, force, kick, damp, dt, 
 
 
 @ti.func
+def element_state(
+    opi: ti.template(), ri: ti.template(), st: ti.template(), cb, e, beta, nen: ti.template(), stiff: ti.template()
+):
+    """u_e of element e (nen internal node ids at opi[cb:]), plus beta v_e with
+    stiffness-proportional damping (``stiff``), and its node ids."""
+    ou, ov = ri[R_U], ri[R_V]
+    nodes = ti.Vector([opi[cb + nen * e + a] for a in ti.static(range(nen))])
+    ue = ti.Vector.zero(ti.f64, 6 * nen)
+    for a in ti.static(range(nen)):
+        for r in ti.static(range(6)):
+            ue[6 * a + r] = st[ou + 6 * nodes[a] + r]
+            if ti.static(stiff):
+                ue[6 * a + r] += beta * st[ov + 6 * nodes[a] + r]
+    return ue, nodes
+
+
+@ti.func
+def element_kick(
+    opi: ti.template(),
+    ri: ti.template(),
+    st: ti.template(),
+    sb,
+    e,
+    nodes,
+    ye,
+    kick,
+    nen: ti.template(),
+    stiff: ti.template(),
+):
+    """Element e's product ye: at chunk-interior nodes (slot id -1 at opi[sb:]) the
+    velocity kick -kick M^-1 ye (or, ``stiff``, added to the node forces); at the
+    others into their slots."""
+    ov, om, osl, oacc = ri[R_V], ri[R_MINV], ri[R_SLOT], ri[R_ACC]
+    for a in ti.static(range(nen)):
+        s = opi[sb + nen * e + a]
+        if s < 0:  # (writes spelled out: += on an ndarray is an atomic add)
+            for r in ti.static(range(6)):
+                i = 6 * nodes[a] + r
+                if ti.static(stiff):
+                    st[oacc + i] = st[oacc + i] + ye[6 * a + r]
+                else:
+                    st[ov + i] = st[ov + i] - kick * st[om + i] * ye[6 * a + r]
+        else:
+            for r in ti.static(range(6)):
+                st[osl + 6 * s + r] = ye[6 * a + r]
+
+
+@ti.func
 def element_pass(
     opi: ti.template(),
     kd: ti.template(),
@@ -298,7 +346,7 @@ def element_pass(
     interior nodes (or slots), interior nodes' drift; returns max |u| of its nodes."""
     row = opi[H_CHUNKS] + CHUNK_ROW * c
     kind, e0, e1, n0, n1 = opi[row], opi[row + 1], opi[row + 2], opi[row + 3], opi[row + 4]
-    ou, ov, om, osl, oacc = ri[R_U], ri[R_V], ri[R_MINV], ri[R_SLOT], ri[R_ACC]
+    ou, ov, oacc = ri[R_U], ri[R_V], ri[R_ACC]
     if ti.static(stiff):
         for i in range(6 * n0, 6 * n1):
             st[oacc + i] = 0.0
@@ -307,51 +355,16 @@ def element_pass(
             for i in range(6 * n0, 6 * n1):
                 st[ov + i] = st[ov + i] * damp
     if kind == SHELL:
-        kl, gl, cb, sb = opi[H_KLOC], opi[H_GEOM], opi[H_SCONN], opi[H_SSLOT]
+        kl, gl = opi[H_KLOC], opi[H_GEOM]
         for e in range(e0, e1):
-            nodes = ti.Vector([opi[cb + 4 * e + a] for a in ti.static(range(4))])
-            ue = ti.Vector.zero(ti.f64, 24)
-            for a in ti.static(range(4)):
-                for r in ti.static(range(6)):
-                    ue[6 * a + r] = st[ou + 6 * nodes[a] + r]
-                    if ti.static(stiff):
-                        ue[6 * a + r] += beta * st[ov + 6 * nodes[a] + r]
+            ue, nodes = element_state(opi, ri, st, opi[H_SCONN], e, beta, 4, stiff)
             ye = shell_product(kd, kl + SHELL_COEFFS * e, gl + SHELL_GEOM * e, ue)
-            for a in ti.static(range(4)):
-                s = opi[sb + 4 * e + a]
-                if s < 0:  # (writes spelled out: += on an ndarray is an atomic add)
-                    for r in ti.static(range(6)):
-                        i = 6 * nodes[a] + r
-                        if ti.static(stiff):
-                            st[oacc + i] = st[oacc + i] + ye[6 * a + r]
-                        else:
-                            st[ov + i] = st[ov + i] - kick * st[om + i] * ye[6 * a + r]
-                else:
-                    for r in ti.static(range(6)):
-                        st[osl + 6 * s + r] = ye[6 * a + r]
+            element_kick(opi, ri, st, opi[H_SSLOT], e, nodes, ye, kick, 4, stiff)
     else:
-        ll, cb, sb = opi[H_LKE], opi[H_LCONN], opi[H_LSLOT]
         for e in range(e0, e1):
-            nodes = ti.Vector([opi[cb + 2 * e + a] for a in ti.static(range(2))])
-            ue = ti.Vector.zero(ti.f64, 12)
-            for a in ti.static(range(2)):
-                for r in ti.static(range(6)):
-                    ue[6 * a + r] = st[ou + 6 * nodes[a] + r]
-                    if ti.static(stiff):
-                        ue[6 * a + r] += beta * st[ov + 6 * nodes[a] + r]
-            ye = line_product(kd, ll + LINE_COEFFS * e, ue)
-            for a in ti.static(range(2)):
-                s = opi[sb + 2 * e + a]
-                if s < 0:
-                    for r in ti.static(range(6)):
-                        i = 6 * nodes[a] + r
-                        if ti.static(stiff):
-                            st[oacc + i] = st[oacc + i] + ye[6 * a + r]
-                        else:
-                            st[ov + i] = st[ov + i] - kick * st[om + i] * ye[6 * a + r]
-                else:
-                    for r in ti.static(range(6)):
-                        st[osl + 6 * s + r] = ye[6 * a + r]
+            ue, nodes = element_state(opi, ri, st, opi[H_LCONN], e, beta, 2, stiff)
+            ye = line_product(kd, opi[H_LKE] + LINE_COEFFS * e, ue)
+            element_kick(opi, ri, st, opi[H_LSLOT], e, nodes, ye, kick, 2, stiff)
     m = 0.0
     for n in range(n0, n1):
         if ti.static(stiff):
