@@ -7,6 +7,7 @@ import numpy as np
 import pytest
 
 from tivbi import devtools, presets
+from tivbi.fem import free_system, solvers
 from tivbi.pipeline import bridge_of
 from tivbi.vbi.implicit import ImplicitBridge
 from tivbi.vbi.modal import residual_flexibility
@@ -38,6 +39,25 @@ def test_flexibility_block_equals_columns_of_the_dense_inverse_to_1e_12(girder):
     columns = system.solve(rhs)[dofs]  # the old way: whole columns, rows picked after
     assert np.abs(flex[:, :40] - columns).max() <= 1e-12 * np.abs(columns).max()
     assert system.flexibility(dofs) is flex  # kept
+
+
+def test_flexibility_under_a_tight_memory_limit_frees_the_held_factor_and_still_matches_to_1e_10(monkeypatch):
+    """Where a second PARDISO factor would not fit, the held one is freed before the
+    Schur complement and made again by the next solve; the numbers do not change."""
+    if "pardiso" not in solvers.backend_names():
+        pytest.skip("PARDISO not installed")
+    model = presets.bridge("paper", h=1.0)
+    system = free_system.FreeSystem(model, model.free_dofs(), "pardiso")
+    dofs = np.arange(0, system.n, max(system.n // 120, 1))
+    rhs = np.zeros((system.n, 20))
+    rhs[dofs[:20], np.arange(20)] = 1.0
+    columns = system.solve(rhs)[dofs]
+    assert system.holds_factor()
+    monkeypatch.setattr(free_system, "memory_limit_bytes", lambda: 1.0)  # nothing fits
+    flex = system.flexibility(dofs)
+    assert not system.holds_factor()  # freed
+    assert np.abs(flex[:, :20] - columns).max() <= 1e-10 * np.abs(columns).max()
+    np.testing.assert_allclose(system.solve(rhs)[dofs], columns, rtol=0, atol=1e-12 * np.abs(columns).max())
 
 
 def test_residual_flexibility_is_k_inverse_minus_the_modal_part_to_1e_8(girder):

@@ -21,6 +21,7 @@ import scipy.sparse as sp
 from tivbi import progress
 from tivbi.errors import InputError
 from tivbi.fem import solvers
+from tivbi.resources import memory_limit_bytes
 
 if TYPE_CHECKING:  # typing only: Model builds FreeSystem
     from tivbi.fem.model import Model
@@ -112,21 +113,26 @@ class FreeSystem:
         return out.reshape(x_free.shape[:-1] + (self.n_nodes, 6))
 
     # ---- factorisations and solves -----------------------------------------------
+    @staticmethod
+    def _factor_key(k_coef: float, m_coef: float, lumped: bool) -> tuple:
+        return ("factor", float(k_coef), float(m_coef), bool(lumped) and m_coef != 0.0)
+
     def factor(self, k_coef: float = 1.0, m_coef: float = 0.0, lumped: bool = False) -> solvers.Factor:
         """Factorisation of k_coef K_ff + m_coef M_ff (kept per combination)."""
-        key = ("factor", float(k_coef), float(m_coef), bool(lumped) and m_coef != 0.0)
+        key = self._factor_key(k_coef, m_coef, lumped)
         if key not in self._factors:
-            a = self.stiffness * k_coef if k_coef != 1.0 else self.stiffness
-            if m_coef:
-                a = a + m_coef * self.mass(lumped)
             what = "K" if not m_coef else "K + a M"
             with progress.phase(f"factorising {what} ({self.n} free DOF, {self.backend})"):
-                self._factors[key] = solvers.factorize(a, self.backend)
+                self._factors[key] = solvers.factorize(self.matrix(k_coef, m_coef, lumped), self.backend)
         return self._factors[key]
 
+    def holds_factor(self, k_coef: float = 1.0, m_coef: float = 0.0, lumped: bool = False) -> bool:
+        """Whether the factorisation of k_coef K_ff + m_coef M_ff is held now."""
+        return self._factor_key(k_coef, m_coef, lumped) in self._factors
+
     def matrix(self, k_coef: float = 1.0, m_coef: float = 0.0, lumped: bool = False) -> sp.csr_matrix:
-        """k_coef K_ff + m_coef M_ff."""
-        a = self.stiffness * k_coef
+        """k_coef K_ff + m_coef M_ff (K_ff itself, not a copy, for 1 and 0)."""
+        a = self.stiffness * k_coef if k_coef != 1.0 else self.stiffness
         return a + m_coef * self.mass(lumped) if m_coef else a
 
     def factor_entries(self) -> int:
@@ -171,9 +177,13 @@ class FreeSystem:
         self, dofs: np.ndarray, k_coef: float = 1.0, m_coef: float = 0.0, lumped: bool = False
     ) -> np.ndarray:
         """(k_coef K + m_coef M)^-1 at the free DOF numbers ``dofs`` (|S|, |S|): with
-        PARDISO the inverse of the Schur complement on ``dofs`` (one factorisation, no
-        solves), else multi-RHS solves in chunks; memory O(factor + |S|^2 + n_free x
-        chunk), never n_free x |S|. Kept per DOF set and matrix (and in the store)."""
+        PARDISO the inverse of the Schur complement on ``dofs`` (a factorisation of its
+        own, freed on return, no solves), else multi-RHS solves in chunks with the
+        kept factor; memory O(factor + |S|^2 + n_free x chunk), never n_free x |S|.
+        Where a held PARDISO factor of the same matrix and the Schur one would not
+        both fit in the memory limit (:mod:`tivbi.resources`), the held one is freed
+        first (and made again by the next solve). Kept per DOF set and matrix (and
+        in the store)."""
         dofs = np.asarray(dofs, dtype=np.int64)
         if dofs.size and (dofs.min() < 0 or dofs.max() >= self.n):
             raise InputError(f"flexibility: DOF numbers must lie in 0..{self.n - 1}")
@@ -181,13 +191,32 @@ class FreeSystem:
         if key not in self._flex:
 
             def compute():
-                fac = self.factor(k_coef, m_coef, lumped)
+                factor = None
+                if self.backend == "pardiso":
+                    self._free_factor_for_schur(self._factor_key(k_coef, m_coef, lumped), len(dofs))
+                else:
+                    factor = self.factor(k_coef, m_coef, lumped)
+                a = self.matrix(k_coef, m_coef, lumped)
                 with progress.phase(f"flexibility at {len(dofs)} wheel-path and output DOFs ({self.backend})"):
-                    return {"flexibility": solvers.inverse_block(fac, dofs, FLEXIBILITY_CHUNK)}
+                    inv = solvers.matrix_inverse_block(a, dofs, self.backend, factor, FLEXIBILITY_CHUNK)
+                return {"flexibility": inv}
 
             digest = hashlib.sha1(np.asarray([k_coef, m_coef, float(lumped)]).tobytes() + key[0]).hexdigest()[:16]
             self._flex[key] = self._stored(f"flexibility-{digest}", compute)["flexibility"]
         return self._flex[key]
+
+    def _free_factor_for_schur(self, key: tuple, n_schur: int) -> None:
+        """Free the held factor ``key`` if a second one of its size (12 bytes an entry)
+        and the dense Schur block and its inverse would pass the memory limit."""
+        held = self._factors.get(key)
+        if held is None:
+            return
+        need = 12.0 * held.entries + 3 * 8.0 * n_schur**2
+        if need > memory_limit_bytes():
+            with progress.phase(
+                f"freeing the K factor ({12.0 * held.entries / 2**30:.1f} GiB) for the Schur complement"
+            ):
+                self._factors.pop(key).free()
 
     def max_frequency_rad_s(self, iterations: int = 80) -> float:
         """Largest eigenvalue of M_lumped^-1 K (rad/s) by power iteration with the
