@@ -46,6 +46,12 @@ def phase(what: str):
         _line(f"{what}: {time.perf_counter() - start:.1f} s")
 
 
+def note(text: str) -> None:
+    """One progress line (when progress is on), e.g. what a phase decided."""
+    if _state["on"]:
+        _line(text)
+
+
 def bar(total: int, what: str, unit: str = "step"):
     """A tqdm bar over ``total`` items when progress is on, else a silent stand-in."""
     return tqdm(

@@ -94,9 +94,13 @@ class FreeSystem:
         return self._reduced("ML" if lumped else "M", lambda: self.model.mass(lumped))
 
     def _reduced(self, key, build: Callable):
+        """The reduced K or M, kept; the model's full copy is freed (consistent M and K:
+        about 0.8 GB each at 1.26 M DOF) once the free DOFs are known."""
         k = ("reduced", key)
         if k not in self._factors:
             self._factors[k] = self.reduce(build())
+            if key != "ML":  # a diagonal: small, and the explicit method reads it
+                self.model.drop_assembled(key)
         return self._factors[k]
 
     def free_mask(self) -> np.ndarray:
@@ -125,6 +129,13 @@ class FreeSystem:
             with progress.phase(f"factorising {what} ({self.n} free DOF, {self.backend})"):
                 self._factors[key] = solvers.factorize(self.matrix(k_coef, m_coef, lumped), self.backend)
         return self._factors[key]
+
+    def release_factor(self, k_coef: float = 1.0, m_coef: float = 0.0, lumped: bool = False) -> None:
+        """Free the factorisation of k_coef K_ff + m_coef M_ff now, if held (a later
+        solve makes it again)."""
+        factor = self._factors.pop(self._factor_key(k_coef, m_coef, lumped), None)
+        if factor is not None and hasattr(factor, "free"):
+            factor.free()
 
     def holds_factor(self, k_coef: float = 1.0, m_coef: float = 0.0, lumped: bool = False) -> bool:
         """Whether the factorisation of k_coef K_ff + m_coef M_ff is held now."""
@@ -209,14 +220,9 @@ class FreeSystem:
         """Free the held factor ``key`` if a second one of its size (12 bytes an entry)
         and the dense Schur block and its inverse would pass the memory limit."""
         held = self._factors.get(key)
-        if held is None:
-            return
-        need = 12.0 * held.entries + 3 * 8.0 * n_schur**2
-        if need > memory_limit_bytes():
-            with progress.phase(
-                f"freeing the K factor ({12.0 * held.entries / 2**30:.1f} GiB) for the Schur complement"
-            ):
-                self._factors.pop(key).free()
+        if held is not None and 12.0 * held.entries + 3 * 8.0 * n_schur**2 > memory_limit_bytes():
+            progress.note(f"freeing the held factor ({12.0 * held.entries / 2**30:.1f} GiB) for the Schur complement")
+            self.release_factor(*key[1:])
 
     def max_frequency_rad_s(self, iterations: int = 80) -> float:
         """Largest eigenvalue of M_lumped^-1 K (rad/s) by power iteration with the

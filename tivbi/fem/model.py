@@ -311,6 +311,13 @@ class Model:
                 self._cache[key] = self._pattern().assemble(mats)
         return self._cache[key]
 
+    def drop_assembled(self, which: str) -> None:
+        """Free the assembled 'K', 'M' or 'ML' (built again if asked for): the free-DOF
+        system keeps its reduced copy, so a dense model need not hold both."""
+        if which not in ("K", "M", "ML"):
+            raise ValueError(f"drop_assembled: {which!r}; accepted 'K', 'M', 'ML'")
+        self._cache.pop(which, None)
+
     def stiffness_operator(self, renumber: bool = True, precision: str = "f64", chunk=None) -> ChunkedStiffness:
         """Matrix-free K (Taichi; nodes renumbered for locality and elements in chunks,
         one pass over the element data; results in the user's numbering):

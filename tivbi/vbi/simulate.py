@@ -323,6 +323,12 @@ def simulate(case: Case, bridge: DeckBridge, method: str | None = None) -> Resul
     lumped = an.mass == "lumped"
     freqs, shapes = modes_below(model, cutoff, an.n_modes, lumped)
     rayleigh = rayleigh_coefficients(an.damping_ratio, freqs)
+    # before the integrator: the solves use the K factor of the modes, which the
+    # flexibility below may free on a dense mesh (FreeSystem.flexibility)
+    with progress.phase(f"static influence surfaces of {len(outputs.weights)} output row(s)"):
+        static = _static_history(system, outputs, contact)
+    if method != "modal" or not case.output.snapshot_every:
+        system.release_factor()  # no more solves with K: the flexibility's factor is then the only one
     if method == "modal":
         solver = ModalBridge(
             freqs,
@@ -356,8 +362,6 @@ def simulate(case: Case, bridge: DeckBridge, method: str | None = None) -> Resul
         hist = integrate(solver, contact, an.separation, on_step)
     with progress.phase(f"{len(states)} full-field snapshots"):
         snapshots = [(float(t[j]), solver.full_field(u, hist.force_n[j], j)) for j, u in states]
-    with progress.phase(f"static influence surfaces of {len(outputs.weights)} output row(s)"):
-        static = _static_history(system, outputs, contact)
     return Result(
         case=case,
         method=method,
