@@ -104,6 +104,36 @@ def test_nodal_load_share_has_slope_jumps_of_1_over_h_for_a_point_and_none_over_
             assert jump.max() < bound * 1.01
 
 
-def test_negative_contact_length_is_an_error_naming_the_field():
-    with pytest.raises(InputError, match=r"vehicles.contact_length_m.*-0.1"):
-        presets.case("paper", contact_length_m=-0.1)
+@pytest.mark.parametrize("field", ["contact_length_m", "contact_width_m"])
+def test_a_negative_contact_length_or_width_is_an_error_naming_the_field(field):
+    with pytest.raises(InputError, match=rf"vehicles.{field}.*-0.1"):
+        presets.case("paper", **{field: -0.1})
+
+
+def test_shell_patch_with_a_width_equals_the_exact_mean_over_the_rectangle_to_1e_12():
+    """Separable nodal values f(x) g(y) on a grid: the bilinear interpolant is the
+    product of the two piecewise-linear ones, so its mean over a rectangle is the
+    product of the two means."""
+    model, xs = _plate_deck(nx=12, ny=9)
+    ys = np.linspace(0.0, 0.9, 10)
+    deck = DeckSurface(model)
+    u = np.zeros((model.n_nodes, 6))
+    f, g = np.sin(3.0 * model.nodes[:, 0]), 1.0 + np.cos(4.0 * model.nodes[:, 1])
+    u[:, 2] = f * g
+    x = np.linspace(0.3, 2.7, 37)
+    y, width = 0.41, 0.35  # the patch spans several node lines across
+    got = deck.patch_points(x, y, LENGTH_M, width).deflection(u.ravel())
+    across = _exact_mean_of_interpolant(ys, 1.0 + np.cos(4.0 * ys), y - width / 2, y + width / 2)
+    along = [_exact_mean_of_interpolant(xs, np.sin(3.0 * xs), a - LENGTH_M / 2, a + LENGTH_M / 2) for a in x]
+    np.testing.assert_allclose(got, np.array(along) * across, rtol=0, atol=1e-12)
+    p = deck.patch_points(x, y, LENGTH_M, width)
+    np.testing.assert_allclose(p.weights.sum(axis=-1), 1.0, rtol=1e-12)
+
+
+def test_a_width_on_a_beam_deck_changes_nothing():
+    model = beam_bridge([10.0], 1e9, 1e3, 1.0)
+    deck = DeckSurface(model)
+    x = np.linspace(0.5, 9.5, 19)
+    a, b = deck.patch_points(x, 0.0, 0.4), deck.patch_points(x, 0.0, 0.4, 0.6)
+    u = np.random.default_rng(1).standard_normal(6 * model.n_nodes)
+    np.testing.assert_allclose(a.deflection(u), b.deflection(u), rtol=1e-13)

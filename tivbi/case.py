@@ -87,7 +87,8 @@ class VehicleCase:
     """A vehicle preset name or TOML path, its speed (km/h), lane centre y (m),
     direction (+1 towards +x, -1), start x of its centre of mass (m; None: the
     leading axle ``analysis.approach_m`` before the deck), and each tyre's contact
-    length along x (m; 0: point contact; its force is spread evenly over it)."""
+    patch, length along x and width across (m; 0 and 0: a point contact; its force
+    is spread evenly over it)."""
 
     vehicle: str = "truck-3d-table4"
     speed_kmh: float = 60.0
@@ -95,6 +96,7 @@ class VehicleCase:
     direction: int = 1
     start_x_m: float | None = None
     contact_length_m: float = 0.0
+    contact_width_m: float = 0.0
 
     def __post_init__(self):
         w = "vehicles"
@@ -110,7 +112,8 @@ class VehicleCase:
         if self.direction not in (1, -1) or isinstance(self.direction, bool):
             raise InputError(f"{w}.direction = {self.direction!r}: accepted 1 (towards +x) or -1")
         object.__setattr__(self, "start_x_m", _number(w, "start_x_m", self.start_x_m, allow_none=True))
-        object.__setattr__(self, "contact_length_m", _number(w, "contact_length_m", self.contact_length_m, 0.0))
+        for name in ("contact_length_m", "contact_width_m"):
+            object.__setattr__(self, name, _number(w, name, getattr(self, name), 0.0))
 
 
 @dataclass(frozen=True)

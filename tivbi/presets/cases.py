@@ -13,6 +13,7 @@ ALIASES = {
     "vehicle": "vehicles.vehicle",
     "lane_y_m": "vehicles.lane_y_m",
     "contact_length_m": "vehicles.contact_length_m",
+    "contact_width_m": "vehicles.contact_width_m",
     "grade": "roughness.grade",
     "tracks": "roughness.tracks",
     "seed": "roughness.seed",

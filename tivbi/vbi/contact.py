@@ -21,7 +21,7 @@ class ContactHistory:
     """Wheel data on the time grid t_s (N + 1,) for W wheels.
 
     points: deck interpolation at each wheel, shape (N + 1, W, k): the mean over the
-    tyre's contact length (k = 4 for point contacts);
+    tyre's contact patch (k = 4 for point contacts);
     road_m / road_rate_m_s: roughness under each wheel and its time derivative
     v_x dr/dx (m, m/s); speed_x_m_s (W,): signed speed along x;
     wheel_x_m (N + 1, W).
@@ -64,7 +64,7 @@ def contact_history(deck: DeckSurface, traffic: Traffic, roads, t_s: np.ndarray)
     """
     x, y = traffic.wheel_positions(t_s)
     y = np.broadcast_to(y, x.shape)
-    points = deck.patch_points(x, y, traffic.wheel_contact_length_m())
+    points = deck.patch_points(x, y, *traffic.wheel_contact_patch_m())
     speed = np.concatenate([np.full(r.vehicle.wheel_x_m.size, r.direction * r.speed_m_s) for r in traffic.runs])
     road = np.zeros_like(x)
     rate = np.zeros_like(x)

@@ -179,57 +179,82 @@ class DeckSurface:
             on.reshape(shape),
         )
 
-    def patch_points(self, x_m, y_m, length_m) -> DeckPoints:
-        """Interpolation at points (x_m, y_m) averaged over a contact length
-        ``length_m`` (m, >= 0, broadcast to the points) along x: the rows of a tyre
-        whose force is spread evenly over that length. ``on_deck`` is the centre's."""
+    def patch_points(self, x_m, y_m, length_m, width_m=0.0) -> DeckPoints:
+        """Interpolation at points (x_m, y_m) averaged over a contact patch
+        ``length_m`` along x by ``width_m`` across (m, >= 0, broadcast to the
+        points): the rows of a tyre whose force is spread evenly over the patch.
+        Exact for the deck interpolation where the deck's node lines run along x
+        (every mesh tivbi builds); ``on_deck`` is the centre's."""
         x = np.asarray(x_m, dtype=float)
         y = np.broadcast_to(np.asarray(y_m, dtype=float), x.shape)
         b = np.broadcast_to(np.asarray(length_m, dtype=float), x.shape)
-        if not np.isfinite(b).all() or (b < 0.0).any():
-            raise InputError(f"contact length: {b[~(np.isfinite(b) & (b >= 0.0))].ravel()[0]!r} m; accepted: >= 0 m")
-        if not (b > 0.0).any():
+        c = np.broadcast_to(np.asarray(width_m, dtype=float), x.shape)
+        for name, v in (("length", b), ("width", c)):
+            bad = ~(np.isfinite(v) & (v >= 0.0))
+            if bad.any():
+                raise InputError(f"contact {name}: {v[bad].ravel()[0]!r} m; accepted: >= 0 m")
+        if not ((b > 0.0).any() or (c > 0.0).any()):
             return self.points(x, y)
         shape = x.shape
-        x, y, b = x.ravel(), y.ravel(), b.ravel()
+        x, y, b, c = x.ravel(), y.ravel(), b.ravel(), c.ravel()
+        m = len(x)
         on_deck = self.points(x, y).on_deck
-        lo_m, hi_m = x - 0.5 * b, x + 0.5 * b
-        lines, line_of = np.unique(y, return_inverse=True)
-        pieces = []
-        for k, y0 in enumerate(lines):  # one per wheel track
-            sel = np.flatnonzero(line_of == k)
-            edges = self._edges_x(float(y0))
-            first = np.searchsorted(edges, lo_m[sel], side="right")
-            count = np.searchsorted(edges, hi_m[sel], side="left") - first
-            pieces.append((sel, edges, first, count))
-        n_cut = max(int(c.max(initial=0)) for *_, c in pieces)
-        cuts = np.repeat(hi_m[:, None], n_cut, axis=1)
-        for sel, edges, first, count in pieces:
-            if not len(edges):  # a track beside the deck: no cuts
-                continue
-            j = np.arange(n_cut)
-            inner = j < count[:, None]
-            cuts[sel] = np.where(inner, edges[np.minimum(first[:, None] + j, len(edges) - 1)], hi_m[sel, None])
-        ends = np.concatenate([lo_m[:, None], cuts, hi_m[:, None]], axis=1)  # (m, n_cut + 2), ascending
-        mid, half = 0.5 * (ends[:, 1:] + ends[:, :-1]), 0.5 * (ends[:, 1:] - ends[:, :-1])
-        g = half / np.sqrt(3.0)
-        sx = np.concatenate([mid - g, mid + g], axis=1)  # (m, q) Gauss points
-        share = np.where(b[:, None] > 0.0, np.concatenate([half, half], axis=1) / np.where(b > 0, b, 1.0)[:, None], 0.0)
-        share[b == 0.0, 0] = 1.0  # a point contact: the centre row alone
-        sx[b == 0.0, 0] = x[b == 0.0]
-        q = sx.shape[1]
-        pts = self.points(sx, np.repeat(y[:, None], q, axis=1))
-        dofs = pts.dofs.reshape(len(x), -1)
-        weights = (pts.weights * share[..., None]).reshape(len(x), -1)
-        slopes = (pts.slopes * share[..., None]).reshape(len(x), -1)
+        node_y = self._node_lines_y()
+        sy, wy = _gauss_pieces(y, c, [(np.arange(m), node_y)])  # (m, qy) lines across
+        qy = sy.shape[1]
+        ys, xs, bs = sy.ravel(), np.repeat(x, qy), np.repeat(b, qy)
+        lines, line_of = np.unique(ys, return_inverse=True)
+        groups = [(np.flatnonzero(line_of == k), self._edges_x(float(y0))) for k, y0 in enumerate(lines)]
+        sx, wx = _gauss_pieces(xs, bs, groups)  # (m qy, qx) points along each line
+        qx = sx.shape[1]
+        pts = self.points(sx, np.repeat(ys[:, None], qx, axis=1))
+        share = (wx.reshape(m, qy, qx) * wy[:, :, None]).reshape(m, qy * qx, 1)
+        dofs = pts.dofs.reshape(m, -1)
+        weights = (pts.weights.reshape(m, qy * qx, -1) * share).reshape(m, -1)
+        slopes = (pts.slopes.reshape(m, qy * qx, -1) * share).reshape(m, -1)
         dofs, weights, slopes = _merge_rows(dofs, weights, slopes)
-        width = dofs.shape[1]
+        k = dofs.shape[1]
         return DeckPoints(
-            dofs.reshape(shape + (width,)),
-            weights.reshape(shape + (width,)),
-            slopes.reshape(shape + (width,)),
+            dofs.reshape(shape + (k,)),
+            weights.reshape(shape + (k,)),
+            slopes.reshape(shape + (k,)),
             on_deck.reshape(shape),
         )
+
+    def _node_lines_y(self) -> np.ndarray:
+        """Sorted y (m) of the deck's nodes (a beam deck: none, it has no width)."""
+        if self.kind == "beam":
+            return np.zeros(0)
+        return np.unique(self._quad_xy[..., 1])
+
+
+def _gauss_pieces(centre: np.ndarray, length: np.ndarray, groups) -> tuple[np.ndarray, np.ndarray]:
+    """Two Gauss points on each piece of [centre - length/2, centre + length/2]
+    between sorted cut positions, groups = [(rows, cuts)]: samples (m, q) and their
+    shares of the mean (each row sums to 1; zero-length pieces get zero shares; a
+    zero length: the centre alone)."""
+    lo, hi = centre - 0.5 * length, centre + 0.5 * length
+    counts = []
+    for rows, cuts in groups:
+        first = np.searchsorted(cuts, lo[rows], side="right")
+        counts.append((first, np.searchsorted(cuts, hi[rows], side="left") - first))
+    n_cut = max([int(n.max(initial=0)) for _, n in counts] + [0])
+    inner_cuts = np.repeat(hi[:, None], n_cut, axis=1)
+    j = np.arange(n_cut)
+    for (rows, cuts), (first, count) in zip(groups, counts):
+        if len(cuts):  # else: a line beside the deck, no cuts
+            at = cuts[np.minimum(first[:, None] + j, len(cuts) - 1)]
+            inner_cuts[rows] = np.where(j < count[:, None], at, hi[rows, None])
+    ends = np.concatenate([lo[:, None], inner_cuts, hi[:, None]], axis=1)  # ascending
+    mid, half = 0.5 * (ends[:, 1:] + ends[:, :-1]), 0.5 * (ends[:, 1:] - ends[:, :-1])
+    g = half / np.sqrt(3.0)
+    samples = np.concatenate([mid - g, mid + g], axis=1)
+    point = length == 0.0
+    share = np.concatenate([half, half], axis=1) / np.where(point, 1.0, length)[:, None]
+    share[point] = 0.0
+    share[point, 0] = 1.0
+    samples[point, 0] = centre[point]
+    return samples, share
 
 
 def _merge_rows(dofs: np.ndarray, *values: np.ndarray):

@@ -126,7 +126,15 @@ def traffic_of(case: Case, deck_x_m: tuple[float, float]) -> Traffic:
         else:
             start = deck_x_m[1] + case.analysis.approach_m + lead
         runs.append(
-            VehicleRun(vehicle, kmh_to_m_s(vc.speed_kmh), vc.lane_y_m, vc.direction, start, vc.contact_length_m)
+            VehicleRun(
+                vehicle,
+                kmh_to_m_s(vc.speed_kmh),
+                vc.lane_y_m,
+                vc.direction,
+                start,
+                vc.contact_length_m,
+                vc.contact_width_m,
+            )
         )
     _check_apart(runs)
     return Traffic(tuple(runs))

@@ -28,8 +28,9 @@ class VehicleRun:
     """A vehicle driving at constant ``speed_m_s`` (m/s, >= 0) in ``direction`` +1 or -1.
 
     ``lane_y_m``: y of its centre line (m); ``start_x_m``: x of its centre of mass at
-    t = 0 (m); ``contact_length_m``: each tyre's contact length along x (m; 0: a
-    point contact), over which its force is spread evenly.
+    t = 0 (m); ``contact_length_m`` / ``contact_width_m``: each tyre's contact patch
+    along x / across (m; 0 and 0: a point contact), over which its force is spread
+    evenly.
     """
 
     vehicle: Vehicle
@@ -38,6 +39,7 @@ class VehicleRun:
     direction: int = 1
     start_x_m: float = 0.0
     contact_length_m: float = 0.0
+    contact_width_m: float = 0.0
 
     def __post_init__(self) -> None:
         if not isinstance(self.vehicle, Vehicle):
@@ -52,10 +54,11 @@ class VehicleRun:
             if not np.isfinite(value):
                 raise InputError(f"{name}={getattr(self, name)!r} must be finite (m)")
             object.__setattr__(self, name, value)
-        b = float(self.contact_length_m)
-        if not np.isfinite(b) or b < 0.0:
-            raise InputError(f"contact_length_m={self.contact_length_m!r} must be a finite length >= 0 m (0: point)")
-        object.__setattr__(self, "contact_length_m", b)
+        for name in ("contact_length_m", "contact_width_m"):
+            b = float(getattr(self, name))
+            if not np.isfinite(b) or b < 0.0:
+                raise InputError(f"{name}={getattr(self, name)!r} must be a finite length >= 0 m (0: point)")
+            object.__setattr__(self, name, b)
         object.__setattr__(self, "speed_m_s", v)
 
     def com_x_m(self, t_s) -> np.ndarray:
@@ -90,9 +93,13 @@ class Traffic:
         xs, ys = zip(*(r.wheel_positions(t_s) for r in self.runs))
         return np.concatenate(xs, axis=-1), np.concatenate(ys)
 
-    def wheel_contact_length_m(self) -> np.ndarray:
-        """Tyre contact length along x of every wheel (m), in the same order."""
-        return np.concatenate([np.full(r.vehicle.wheel_x_m.size, r.contact_length_m) for r in self.runs])
+    def wheel_contact_patch_m(self) -> tuple[np.ndarray, np.ndarray]:
+        """Tyre contact length along x and width across of every wheel (m), in the same order."""
+        n = [r.vehicle.wheel_x_m.size for r in self.runs]
+        return (
+            np.concatenate([np.full(k, r.contact_length_m) for k, r in zip(n, self.runs)]),
+            np.concatenate([np.full(k, r.contact_width_m) for k, r in zip(n, self.runs)]),
+        )
 
     def static_wheel_loads_n(self) -> np.ndarray:
         """Static load of every wheel (N), in the same order."""
