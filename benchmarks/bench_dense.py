@@ -9,6 +9,8 @@ exist). Results: benchmarks/results/dense.md and dense.json.
 
     python benchmarks/bench_dense.py                       # h = 0.5, 0.25, 0.125, 0.0625, modal
     python benchmarks/bench_dense.py --sizes 0.5 0.25 --methods modal implicit --backends pardiso superlu
+
+Rows measured earlier (benchmarks/results/dense.json) are kept unless measured again.
 """
 
 from __future__ import annotations
@@ -117,6 +119,8 @@ def main() -> int:
         help="skip SuperLU above this many DOF (it needs about 19 GB at 1.26 M DOF)",
     )
     args = parser.parse_args()
+    # rows of earlier calls are kept unless this call measures the same (h, backend, method)
+    old = json.loads((RESULTS / "dense.json").read_text())["rows"] if (RESULTS / "dense.json").is_file() else []
     rows = []
     for h in args.sizes:
         for method in args.methods:
@@ -130,6 +134,11 @@ def main() -> int:
                     row["second_seed"] = second_seed(h, backend, method)
                 rows.append(row)
                 print(json.dumps(row), flush=True)
+    done = {(r["h_m"], r["backend"], r["method"]) for r in rows}
+    rows = sorted(
+        [r for r in old if (r["h_m"], r["backend"], r["method"]) not in done] + rows,
+        key=lambda r: (-r["h_m"], r["method"], r["backend"]),
+    )
     RESULTS.mkdir(exist_ok=True)
     (RESULTS / "dense.json").write_text(
         json.dumps({"machine": os.uname().nodename, "cpus": os.cpu_count(), "rows": rows}, indent=1)

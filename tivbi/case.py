@@ -56,7 +56,7 @@ class BridgeCase:
 
     kind: str = "box-girder"
     preset: str = "paper"
-    h_m: float = 0.125
+    h_m: float = 0.25
     variant: str = "corrugated"
     overrides: dict = field(default_factory=dict)
     spans_m: tuple = (32.0,)

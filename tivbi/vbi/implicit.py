@@ -3,8 +3,9 @@
 The bridge's effective matrix Kh = K + a0 M + a1 C is constant for a fixed step:
 it is factorised once (by the model's FreeSystem). The wheels only touch the deck
 DOFs under their paths (the set S); the Woodbury terms need Kh^-1 on S x S only,
-computed once by multi-RHS solves that keep just the rows at S (memory
-O(factor + |S|^2)). Each step then needs two solves: the bridge's own motion
+computed once (PARDISO: the inverse of its Schur complement on S, before Kh is
+factorised, so one factor is held at a time; else multi-RHS solves keeping just the
+rows at S): memory O(factor + |S|^2). Each step then needs two solves: the bridge's own motion
 x0 = Kh^-1 r_b and its response Kh^-1 B P to the tyre forces P.
 """
 
@@ -40,7 +41,6 @@ class ImplicitBridge:
         a0, a1 = coefficients(dt_s)[:2]
         # Kh = (1 + a1 beta) K + (a0 + a1 alpha) M
         self._coefs = (1.0 + a1 * beta, a0 + a1 * alpha, lumped)
-        self._lu = system.factor(*self._coefs)
         self.n_free = system.n
         # wheel DOFs in free numbering; fixed DOFs drop out (zero weight)
         wdof = index[wheels.dofs]
@@ -54,6 +54,7 @@ class ImplicitBridge:
         self._w = np.where(keep, wheels.weights, 0.0)
         self._ws = np.where(keep, wheels.slopes, 0.0)
         self._kinv_ss = system.flexibility(self._S, *self._coefs)  # Kh^-1 on S x S
+        self._lu = system.factor(*self._coefs)  # after: PARDISO's Schur factor is freed by then
         odof = index[outputs.dofs]
         self._odof = np.where(odof >= 0, odof, 0)
         self._ow = np.where(odof >= 0, outputs.weights, 0.0)
