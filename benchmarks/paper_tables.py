@@ -20,6 +20,7 @@ from pathlib import Path
 
 import numpy as np
 
+from tivbi.presets import case
 from tivbi.study import load_study, run_study
 
 HERE = Path(__file__).parent
@@ -50,7 +51,7 @@ PAPER_TABLE7 = {
 NOTES = """## Where we differ from the paper, and why
 
 - **Grade A, 2D (the paper's Table 7 baseline)** is close: the same rise with speed
-  up to 100 km/h, values 0.6-0.9 of the paper's. Both use Eq. 10 at 2 Hz on the
+  up to 100 km/h, values 0.67-0.96 of the paper's. Both use Eq. 10 at 2 Hz on the
   deck centre-line mid-span; the paper's section (its Figure 8) is not given, ours
   is calibrated to its Table 3 frequencies (docs/box_girder.md).
 - **Growth with grade.** Ours grows ~+40-60 % a grade, the paper's +19 %. For a
@@ -61,25 +62,26 @@ NOTES = """## Where we differ from the paper, and why
   roughness part dominates. The paper's smaller growth suggests a different PSD
   scaling or band in its samples; its text does not give N, the band or the
   sampling of its profiles.
-- **3D below 2D.** Same sign, stronger: -13 / -21 / -28 % (A / B / C) against the
+- **3D below 2D.** Same sign, stronger: -14 / -23 / -30 % (A / B / C) against the
   paper's -1 / -5 / -11 %. With independent tracks (our reading of the paper's
   Eq. 5, docs/roughness_vehicles.md) the truck's heave sees the mean of two
   uncorrelated profiles, whose variance is half the 2D one: the roughness part of
-  the impact drops by up to 1 - 1/sqrt(2) = 29 %, reached here on grade C where it
-  dominates. The paper's smaller differences suggest partly correlated tracks in
+  the impact drops by up to about 1 - 1/sqrt(2) = 29 %, which grade C reaches, where
+  it dominates. The paper's smaller differences suggest partly correlated tracks in
   its samples; the `coherent` track model covers that case.
-- **Flat web vs corrugated.** Differences 0.003-0.013 against the paper's < 0.005:
+- **Flat web vs corrugated.** Differences 0.003-0.018 against the paper's < 0.005:
   our flat-web girder carries vertical web stiffeners (needed: unstiffened flat webs
   have local panel modes from 12.4 Hz) and is 5 % stiffer; the samples are paired
   (same seeds), so the difference is systematic, not scatter.
 - **Steel bottom plate.** Not reproduced: ours changes the impact factor by
-  -1 to +11 %, the paper's rises 2-3.7x (and its dynamic deflection by 22-33 %).
+  +5 to +10 %, the paper's rises 2-3.7x (and its dynamic deflection by 22-33 %).
   Our steel-bottom girder meets the paper's criterion (equal mid-span static
   deflection, within 0.1 %) with longitudinal ribs and cross beams on the 20 mm
   plate; it is lighter, f1 = 5.32 Hz against 4.85 Hz, and its dynamic deflection
-  rises 4-7 %. Without the ribs (f1 3.6 Hz: local bottom-plate modes) the impact
-  factor is still 0.115-0.128 at 60 km/h, grade A, 2D, three seeds (corrugated
-  0.093-0.151): local plate modes hardly move the deck centre line. The paper's
+  rises 4-7 % (these at h = 0.5 m, before the tendons). Without the ribs (f1 3.6 Hz:
+  local bottom-plate modes) the impact factor is still 0.115-0.128 at 60 km/h, grade
+  A, 2D, three seeds (corrugated 0.093-0.151): local plate modes hardly move the
+  deck centre line. The paper's
   variant must differ in ways its text does not give (plate stiffening,
   connection, mass); we report our numbers as they are.
 """
@@ -188,7 +190,8 @@ def main() -> None:
         "",
         f"{time.strftime('%Y-%m-%d')}, {os.cpu_count()} cores ({platform.node()}); "
         f"`python benchmarks/paper_tables.py --workers {args.workers} --samples {args.samples}`. "
-        "Built-in studies `paper-table6` and `paper-table7` (`tivbi study NAME`): default mesh (h = 0.5 m), "
+        "Built-in studies `paper-table6` and `paper-table7` (`tivbi study NAME`): default mesh "
+        f"(h = {case('paper').bridge.h_m:g} m, the 0.2 m tyre contact length, two draped tendons), "
         "modal method with static correction, no bridge damping, the Table 4 truck on the deck centre line, "
         f"{args.samples} roughness samples (seeds) per condition; impact factor by the paper's Eq. 10 "
         "(zero-phase 4th-order Butterworth high-pass at 2 Hz).",
