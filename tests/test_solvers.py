@@ -180,4 +180,4 @@ def test_inverse_block_matches_chunked_flexibility_to_1e10_on_every_backend(gird
         block = solvers.inverse_block(system.factor(), dofs)
         assert _rel(block, ref) < 1e-10, name
         assert np.array_equal(block, block.T)
-        assert _rel(solvers.matrix_inverse_block(system.stiffness, dofs, name), ref) < 1e-10, name
+        assert _rel(system.flexibility(dofs), ref) < 1e-10, name  # PARDISO: the Schur complement of K itself

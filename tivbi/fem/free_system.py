@@ -202,15 +202,15 @@ class FreeSystem:
         if key not in self._flex:
 
             def compute():
-                factor = None
                 if self.backend == "pardiso":
                     self._free_factor_for_schur(self._factor_key(k_coef, m_coef, lumped), len(dofs))
+                    a = self.matrix(k_coef, m_coef, lumped)
+                    block = lambda: solvers.pardiso_inverse_block(a, dofs)  # noqa: E731
                 else:
                     factor = self.factor(k_coef, m_coef, lumped)
-                a = self.matrix(k_coef, m_coef, lumped)
+                    block = lambda: solvers.inverse_block(factor, dofs, FLEXIBILITY_CHUNK)  # noqa: E731
                 with progress.phase(f"flexibility at {len(dofs)} wheel-path and output DOFs ({self.backend})"):
-                    inv = solvers.matrix_inverse_block(a, dofs, self.backend, factor, FLEXIBILITY_CHUNK)
-                return {"flexibility": inv}
+                    return {"flexibility": block()}
 
             digest = hashlib.sha1(np.asarray([k_coef, m_coef, float(lumped)]).tobytes() + key[0]).hexdigest()[:16]
             self._flex[key] = self._stored(f"flexibility-{digest}", compute)["flexibility"]

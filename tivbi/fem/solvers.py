@@ -412,21 +412,6 @@ def inverse_block(factor: Factor, dofs: np.ndarray, chunk: int = 64) -> np.ndarr
     return 0.5 * (out + out.T)
 
 
-def matrix_inverse_block(
-    a: sp.spmatrix, dofs: np.ndarray, backend: str | None = None, factor: Factor | None = None, chunk: int = 64
-) -> np.ndarray:
-    """(A^-1)[dofs][:, dofs] of the SPD matrix ``a`` without holding two factors:
-    PARDISO's Schur complement straight from ``a`` (one factorisation, freed on
-    return; ``factor`` is not needed and not used), else chunked solves with
-    ``factor`` (or a factorisation of ``a`` made here). At 1.26 M DOF the
-    Schur path peaks at model + one factor (9.3 GB on the paper girder), where
-    :func:`inverse_block` on an existing PARDISO factor holds two."""
-    name = check_backend(backend or default_backend())
-    if name == "pardiso":
-        return pardiso_inverse_block(a, dofs)
-    return inverse_block(factor if factor is not None else factorize(a, name), dofs, chunk)
-
-
 def solve_checked(factor: Factor, a: sp.spmatrix, f: np.ndarray) -> np.ndarray:
     """Solve A u = f and check the residual (catches near-singular mechanisms)."""
     u = factor.solve(f)

@@ -10,12 +10,13 @@ dw/dx; a tyre force F (downward) goes onto the same DOFs as -F weight_k
 * shells: bilinear N_a of the 4 nodes' uz;
 * beams along x: cubic Hermite on (uz, ry) of the 2 nodes (ry = -dw/dx).
 
-A tyre with a contact length b (m) along x acts as the mean of these rows over
-[x - b/2, x + b/2] (:meth:`DeckSurface.patch_points`): its force is spread evenly
-over the length and the deck displacement under it is the mean there. Two Gauss
-points on each piece between the element edges the length crosses make the mean
-exact for the bilinear and cubic interpolation, so the load on a node varies
-smoothly (C1) as the wheel passes, where a point load's has kinks at every edge.
+A tyre with a contact patch (length b along x, width c across, m) acts as the mean
+of these rows over the patch (:meth:`DeckSurface.patch_points`): its force is
+spread evenly over it and the deck displacement under it is the mean there. Two
+Gauss points on each piece between the element edges (node lines across) the patch
+crosses make the mean exact for the bilinear and cubic interpolation, so the load
+on a node varies smoothly (C1) as the wheel passes, where a point load's has kinks
+at every edge.
 """
 
 from __future__ import annotations
@@ -272,11 +273,11 @@ def _merge_rows(dofs: np.ndarray, *values: np.ndarray):
     last = slot[:, -1]
     pad = np.arange(width) > last[:, None]
     out_d = np.where(pad, out_d[np.arange(len(d)), last][:, None], out_d)
-    merged = []
-    for v in values:
-        acc = np.zeros((len(d), width))
-        np.add.at(acc, (rows, slot.ravel()), np.take_along_axis(v, order, axis=1).ravel())
-        merged.append(acc)
+    target = rows * width + slot.ravel()
+    merged = [
+        np.bincount(target, np.take_along_axis(v, order, axis=1).ravel(), minlength=len(d) * width).reshape(-1, width)
+        for v in values
+    ]
     return (out_d, *merged)
 
 

@@ -11,6 +11,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from tivbi import validate
 from tivbi.errors import InputError
 from tivbi.vehicles.model import Vehicle
 
@@ -55,10 +56,7 @@ class VehicleRun:
                 raise InputError(f"{name}={getattr(self, name)!r} must be finite (m)")
             object.__setattr__(self, name, value)
         for name in ("contact_length_m", "contact_width_m"):
-            b = float(getattr(self, name))
-            if not np.isfinite(b) or b < 0.0:
-                raise InputError(f"{name}={getattr(self, name)!r} must be a finite length >= 0 m (0: point)")
-            object.__setattr__(self, name, b)
+            object.__setattr__(self, name, validate.number(name, getattr(self, name), minimum=0.0, unit="m"))
         object.__setattr__(self, "speed_m_s", v)
 
     def com_x_m(self, t_s) -> np.ndarray:
@@ -97,8 +95,8 @@ class Traffic:
         """Tyre contact length along x and width across of every wheel (m), in the same order."""
         n = [r.vehicle.wheel_x_m.size for r in self.runs]
         return (
-            np.concatenate([np.full(k, r.contact_length_m) for k, r in zip(n, self.runs)]),
-            np.concatenate([np.full(k, r.contact_width_m) for k, r in zip(n, self.runs)]),
+            np.repeat([r.contact_length_m for r in self.runs], n).astype(float),
+            np.repeat([r.contact_width_m for r in self.runs], n).astype(float),
         )
 
     def static_wheel_loads_n(self) -> np.ndarray:
