@@ -90,7 +90,7 @@ def one(h: float, backend: str, modes: int, arpack: bool) -> dict:
     if modes:
         rss0 = _rss_gb()
         t = time.perf_counter()
-        freqs, _ = solvers.lowest_modes(k, m, modes, fac)  # what FreeSystem.modes runs (ARPACK)
+        freqs, _ = solvers.lowest_modes(m, modes, fac)  # what FreeSystem.modes runs (ARPACK)
         rec["modes_s"] = time.perf_counter() - t
         rec["modes_rss_added_gb"] = _rss_gb() - rss0
         rec["frequencies_hz"] = [float(x) for x in freqs]
@@ -106,7 +106,7 @@ def one(h: float, backend: str, modes: int, arpack: bool) -> dict:
             del lam, vec
             t = time.perf_counter()
             with ti_backend.single_threaded_blas():
-                lam, vec = solvers.arpack_modes(k, m, modes, fac, tol=0.0)  # the tolerance before
+                lam, vec = solvers.arpack_modes(m, modes, fac, tol=0.0)  # the tolerance before
                 fa, _ = solvers._normalised(lam, vec, m)
             rec["arpack_tol0_modes_s"] = time.perf_counter() - t
             rec["arpack_tol0_max_freq_rel_diff"] = float(np.max(np.abs(fa / freqs - 1)))

@@ -6,6 +6,7 @@ pypardiso / MKL is not installed."""
 from __future__ import annotations
 
 import gc
+import weakref
 
 import numpy as np
 import pytest
@@ -76,17 +77,17 @@ def test_backends_agree_on_10_lowest_frequencies_to_1e8_and_vectors_to_1e6(syste
 
 def test_block_lanczos_and_default_modes_match_arpack_at_machine_precision_to_1e10(systems):
     system = systems[solvers.backend_names()[0]]
-    k, m = system.stiffness, system.mass()
-    lam_a, vec_a = solvers.arpack_modes(k, m, 12, system.factor())  # tol 0: machine precision
+    m = system.mass()
+    lam_a, vec_a = solvers.arpack_modes(m, 12, system.factor())  # tol 0: machine precision
     f_a, v_a = solvers._normalised(lam_a, vec_a, m)
-    f_b, v_b = solvers.lowest_modes(k, m, 12, system.factor(), method="block")
+    f_b, v_b = solvers.lowest_modes(m, 12, system.factor(), method="block")
     assert np.max(np.abs(f_b / f_a - 1)) < 1e-10
     assert np.max(np.abs(v_b - v_a)) < 1e-6 * np.max(np.abs(v_a))
-    f_l, v_l = solvers.lowest_modes(k, m, 12, system.factor())  # the default: ARPACK, tol 1e-10
+    f_l, v_l = solvers.lowest_modes(m, 12, system.factor())  # the default: ARPACK, tol 1e-10
     assert np.max(np.abs(f_l / f_a - 1)) < 1e-10
     assert np.max(np.abs(v_l - v_a)) < 1e-6 * np.max(np.abs(v_a))
     # the result is deterministic (fixed start block)
-    f_c, v_c = solvers.lowest_modes(k, m, 12, system.factor(), method="block")
+    f_c, v_c = solvers.lowest_modes(m, 12, system.factor(), method="block")
     assert np.array_equal(f_b, f_c) and np.array_equal(v_b, v_c)
 
 
@@ -245,6 +246,56 @@ def test_modes_with_the_matrix_free_mass_equal_those_with_the_assembled_mass_to_
     x = np.cos(np.arange(system.n) * 0.37)
     m = system.mass()
     assert _rel(system.mass_operator() @ x, m @ x) <= 1e-14
-    f_m, v_m = solvers.lowest_modes(system.stiffness_upper, m, 10, system.factor())
+    f_m, v_m = solvers.lowest_modes(m, 10, system.factor())
     assert np.abs(f_op / f_m - 1).max() <= 1e-12
     assert _rel(v_op, v_m) <= 1e-8
+
+
+@needs_pardiso
+def test_pardiso_solves_read_the_factor_only_after_the_matrix_is_poisoned_and_freed_to_1e12(systems):
+    """A PARDISO factor keeps no reference to A (so the caller may free it): solves,
+    partial solves included, equal SuperLU's to 1e-12 after A's values are set to NaN
+    and its columns to 0 in place and A is freed."""
+    system = systems["pardiso"]
+    f = np.sin(np.arange(system.n) * 0.11)
+    ref = systems["superlu"].solve(f) if "superlu" in systems else system.solve(f)
+    dofs = np.arange(0, system.n, 97)
+    for make in (solvers.PardisoFactor, lambda a: solvers.PardisoFactor.partial(a, dofs)):
+        a = solvers.upper_csr(system.stiffness)  # a copy of the kept triangle
+        values = weakref.ref(a.data)
+        fac = make(a)
+        a.data[:] = np.nan
+        a.indices[:] = 0
+        del a
+        gc.collect()
+        assert values() is None
+        assert _rel(fac.solve(f), ref) < 1e-12
+        if fac.partial_dofs is not None:
+            assert _rel(fac.backward(fac.forward(f)), ref) < 1e-12
+            rhs = np.zeros((system.n, 1))
+            rhs[dofs[3], 0] = 1.0
+            assert _rel(fac.solve_at(rhs)[:, 0], fac.solve(rhs[:, 0])[dofs]) < 1e-12
+
+
+def test_modes_put_k_on_disk_during_the_eigen_solution_and_restore_it_bit_identically(girder, monkeypatch):
+    """FreeSystem.modes drops K's triangle from memory while the Lanczos runs (only
+    the factor is read) and restores it exactly; the modes equal those computed with
+    K held to 1e-12."""
+    system = free_system.FreeSystem(girder, girder.free_dofs(), solvers.backend_names()[0])
+    before = system.stiffness_upper.copy()
+    m = system.mass_operator()
+    f_held, _ = solvers.lowest_modes(m, 6, system.factor())
+    seen = {}
+    real = solvers.lowest_modes
+
+    def spy(*args, **kwargs):
+        seen["held"] = ("reduced", "K") in system._factors
+        return real(*args, **kwargs)
+
+    monkeypatch.setattr(solvers, "lowest_modes", spy)
+    f, _ = system.modes(6)
+    assert seen == {"held": False}
+    after = system.stiffness_upper
+    assert after is not before and (after != before).nnz == 0 and after.shape == before.shape
+    assert after.indices.dtype == np.int32 and after.indptr.dtype == np.int32
+    assert np.abs(f / f_held - 1).max() <= 1e-12

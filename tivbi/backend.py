@@ -12,6 +12,8 @@ tivbi itself does not start Taichi (``tivbi --help`` stays fast).
 from __future__ import annotations
 
 import contextlib
+import functools
+import gc
 import os
 
 from tivbi.errors import InputError
@@ -42,6 +44,28 @@ def ensure() -> None:
         **kwargs,
     )
     _state["arch"] = arch_name
+
+
+def kernel(fn):
+    """``ti.kernel(fn)``, and after its first call a collection of reference cycles:
+    Taichi's compilation of a kernel (at its first call) leaves the arguments of that
+    call in a cycle (its AST-transformer contexts) that only the cyclic collector
+    frees, so the arrays of a first call (the element matrices and blocks of an
+    assembly: 1.5 GiB at 1.26 M DOF) outlived it by minutes."""
+    import taichi as ti  # the kernel modules have imported it already
+
+    compiled = ti.kernel(fn)
+    first_call = [True]
+
+    @functools.wraps(fn)
+    def launch(*args):
+        out = compiled(*args)
+        if first_call:
+            first_call.clear()
+            gc.collect()
+        return out
+
+    return launch
 
 
 def threads() -> int | None:

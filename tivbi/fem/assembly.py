@@ -14,7 +14,7 @@ import taichi as ti
 from tivbi import backend
 
 
-@ti.kernel
+@backend.kernel
 def _gather_blocks(
     ke: ti.types.ndarray(dtype=ti.f64, ndim=3),
     order: ti.types.ndarray(dtype=ti.i32, ndim=1),

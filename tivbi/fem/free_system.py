@@ -9,8 +9,10 @@ blocks on disk for other processes working on the same bridge.
 
 from __future__ import annotations
 
+import contextlib
 import hashlib
 import os
+import tempfile
 from collections.abc import Callable
 from pathlib import Path
 from typing import TYPE_CHECKING
@@ -102,6 +104,29 @@ class FreeSystem:
         """Reduced stiffness K_ff (N/m), whole: made from :attr:`stiffness_upper` at
         each call (0.8 GB at 1.26 M DOF; the solvers here read the triangle)."""
         return solvers.symmetric_from_upper(self.stiffness_upper)
+
+    @contextlib.contextmanager
+    def _stiffness_on_disk(self):
+        """K's kept triangle written to a temporary file and dropped from memory while
+        the block runs, read back after (the factors hold no reference to it): 0.4 GiB
+        less at the eigen-solution's peak at 1.26 M DOF. Where another reference keeps
+        it alive (a caller's), nothing is gained and nothing breaks."""
+        key = ("reduced", "K")
+        k = self._factors.pop(key, None)
+        if k is None:
+            yield
+            return
+        shape = k.shape
+        with tempfile.TemporaryFile(prefix="tivbi-K-") as f:
+            for part in (k.data, k.indices, k.indptr):
+                np.save(f, part)
+            del k, part
+            try:
+                yield
+            finally:
+                f.seek(0)
+                parts = [np.load(f) for _ in range(3)]
+                self._factors[key] = sp.csr_matrix(tuple(parts), shape=shape, copy=False)
 
     def mass(self, lumped: bool = False) -> sp.csr_matrix:
         """Reduced mass M_ff (kg, kg m^2), consistent or lumped."""
@@ -216,7 +241,9 @@ class FreeSystem:
             def compute():
                 with progress.phase(f"{int(k)} lowest modes ({self.n} free DOF)"):
                     m = self.mass(True) if lumped else self.mass_operator()  # lumped: a diagonal
-                    f, v = solvers.lowest_modes(self.stiffness_upper, m, int(k), self.factor())
+                    factor = self.factor()
+                    with self._stiffness_on_disk():  # the eigen-solution reads K's factor only
+                        f, v = solvers.lowest_modes(m, int(k), factor)
                 return {"frequencies_hz": f, "vectors": v}
 
             arrays = self._stored(f"modes-{int(k)}-{'lumped' if lumped else 'consistent'}", compute)

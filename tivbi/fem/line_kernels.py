@@ -16,6 +16,7 @@ rotary inertia); torsional modes are not represented accurately by it.
 
 import taichi as ti
 
+from tivbi import backend
 from tivbi.fem.layouts import BEAM
 from tivbi.fem.layouts import LINE_PROPS as P
 from tivbi.fem.shell_kernels import to_global
@@ -80,7 +81,7 @@ def pair(m: ti.template(), e, i, j, v):
     m[e, j, i] -= v
 
 
-@ti.kernel
+@backend.kernel
 def line_stiffness(
     xe: ti.types.ndarray(dtype=ti.f64, ndim=3),
     up: ti.types.ndarray(dtype=ti.f64, ndim=2),
@@ -101,7 +102,7 @@ def line_stiffness(
         to_global(ke, e, rot, ti.Vector.zero(ti.f64, 2), 2)
 
 
-@ti.kernel
+@backend.kernel
 def line_mass(
     xe: ti.types.ndarray(dtype=ti.f64, ndim=3),
     up: ti.types.ndarray(dtype=ti.f64, ndim=2),

@@ -222,6 +222,13 @@ class Model:
             self._cache[key] = out
         return self._cache[key]
 
+    def shell_geometry(self) -> np.ndarray:
+        """(ne, SHELL_GEOM.width) shell frames and geometry (layouts.SHELL_GEOM), kept
+        when the stiffness coefficients of :meth:`shell_element_data` are released."""
+        if ("shell", "geom") not in self._cache:
+            self._cache[("shell", "geom")] = self.shell_element_data("K")[1]
+        return self._cache[("shell", "geom")]
+
     def line_element_matrices(self, which: str) -> np.ndarray:
         """Global-frame beam and truss matrices (ne, 12, 12); which = 'K', 'M', 'ML'."""
         key = ("line", which)
@@ -300,6 +307,11 @@ class Model:
             with progress.phase(f"assembling K ({6 * self.n_nodes} DOF)"):
                 mats = [self.shell_element_matrices("K"), self.line_element_matrices("K")]
                 self._cache["K"] = self._pattern().assemble(mats, self._springs)
+                # the shells' stiffness coefficients serve the matrix-free K (explicit
+                # method), made again if it is asked for: a run that assembles K keeps
+                # their geometry only (0.24 GiB less at 1.26 M DOF)
+                self.shell_geometry()
+                self._cache.pop(("shell", "K"))
         return self._cache["K"]
 
     def mass(self, lumped: bool = False) -> sp.csr_matrix:

@@ -39,7 +39,7 @@ from tivbi.fem.shell_kernels import PACKED, from_flat, packed_index, to_flat
 # ---------------------------------------------------------------------------
 
 
-@ti.kernel
+@backend.kernel
 def _element_products(
     ke: ti.types.ndarray(dtype=ti.f64, ndim=3),
     conn: ti.types.ndarray(dtype=ti.i32, ndim=2),
@@ -61,7 +61,7 @@ def _element_products(
             ye[e, i] = acc
 
 
-@ti.kernel
+@backend.kernel
 def _gather_nodes(
     ye: ti.types.ndarray(dtype=ti.f64, ndim=2),
     node_ptr: ti.types.ndarray(dtype=ti.i32, ndim=1),
@@ -207,7 +207,7 @@ def scatter(opi: ti.template(), y: ti.template(), slots: ti.template(), sb, e, n
                 slots[s, r] = ye[6 * a + r]
 
 
-@ti.kernel
+@backend.kernel
 def _chunked_apply(
     opi: ti.types.ndarray(dtype=ti.i32, ndim=1),
     kd: ti.types.ndarray(ndim=1),
@@ -247,7 +247,7 @@ def _chunked_apply(
         y[d // 6, d % 6] = y[d // 6, d % 6] + aux[k] * u[d // 6, d % 6]
 
 
-@ti.kernel
+@backend.kernel
 def _permute_rows(
     src: ti.types.ndarray(dtype=ti.f64, ndim=2),
     index: ti.types.ndarray(dtype=ti.i32, ndim=1),

@@ -36,6 +36,7 @@ for bit with the code's shape); the stress recovery's need not.
 
 import taichi as ti
 
+from tivbi import backend
 from tivbi.fem.layouts import SHELL_GEOM, SHELL_MATERIAL
 
 GAUSS = 0.5773502691896257
@@ -332,7 +333,7 @@ def incompatible_row(kinc: ti.template(), e, i):
     return ti.Vector([kinc[e, i, q] for q in ti.static(range(4))])
 
 
-@ti.kernel
+@backend.kernel
 def shell_stiffness(
     xe: ti.types.ndarray(dtype=ti.f64, ndim=3),
     mat: ti.types.ndarray(dtype=ti.f64, ndim=2),
@@ -393,7 +394,7 @@ def geometry(geom: ti.template(), e):
     return rot, zl
 
 
-@ti.kernel
+@backend.kernel
 def shell_expand(
     kloc: ti.types.ndarray(dtype=ti.f64, ndim=2),
     geom: ti.types.ndarray(dtype=ti.f64, ndim=2),
@@ -443,7 +444,7 @@ def from_flat(rot, zl, ym, yb):
     return out
 
 
-@ti.kernel
+@backend.kernel
 def shell_stiffness_products(
     kloc: ti.types.ndarray(dtype=ti.f64, ndim=2),
     geom: ti.types.ndarray(dtype=ti.f64, ndim=2),
@@ -473,7 +474,7 @@ def shell_stiffness_products(
             ye[e, i] = out[i]
 
 
-@ti.kernel
+@backend.kernel
 def shell_mass(
     xe: ti.types.ndarray(dtype=ti.f64, ndim=3),
     mat: ti.types.ndarray(dtype=ti.f64, ndim=2),
@@ -512,7 +513,7 @@ def shell_mass(
             dens[e, 1] = rho * t * (t * t + area) / 12.0
 
 
-@ti.kernel
+@backend.kernel
 def shell_mass_products(
     mq: ti.types.ndarray(dtype=ti.f64, ndim=3),
     dens: ti.types.ndarray(dtype=ti.f64, ndim=2),

@@ -213,6 +213,11 @@ def _release(fn, pt: np.ndarray, n: int, iparm: np.ndarray) -> None:
 SOLVE_PANEL = 64
 
 
+#: what a factor passes PARDISO for A's values and columns once it is factorised
+_NO_MATRIX = np.zeros(1)
+_NO_COLUMNS = np.zeros(1, dtype=np.int32)
+
+
 class PardisoFactor:
     """MKL PARDISO Cholesky (real SPD, matrix type 2) of the upper triangle of A,
     nested-dissection (METIS) ordering; factorised once (phase 12), solved many
@@ -241,7 +246,6 @@ class PardisoFactor:
         if not np.all(diag > 0.0):
             bad = int(np.flatnonzero(~(diag > 0.0))[0])
             raise _singular(f"diagonal entry {bad} is {diag[bad]:.3g}")
-        # PARDISO reads a, ia, ja in the solve phase too: keep them with the factor
         self._a, self._ia, self._ja = u.data, u.indptr, u.indices
         self._pt = np.zeros(64, dtype=np.int64)
         self._iparm = np.zeros(64, dtype=np.int32)
@@ -274,6 +278,11 @@ class PardisoFactor:
         x = self._schur if self._schur is not None else np.zeros(1)
         self._call(22, np.zeros(self.n), x, 1)  # numerical factorisation
         ip[30] = 0  # iparm(31) marks the analysis; each partial solve sets its own mode
+        # The solves (phases 33, 331, 333) of a Cholesky factor without iterative
+        # refinement read the factor only, not A (a test solves after A is freed):
+        # holding no reference to A's values and columns lets the caller free them
+        # while the factor lives (0.4 GiB at 1.26 M DOF).
+        self._a, self._ja = _NO_MATRIX, _NO_COLUMNS
         #: seconds of the ordering (phase 11) and numerical (phase 22) factorisation
         self.timings = {"analysis_s": t1 - t0, "numerical_s": time.perf_counter() - t1}
         self._entries = int(ip[17])
@@ -397,12 +406,6 @@ class PardisoFactor:
     def entries(self) -> int:
         return self._entries
 
-    def inverse_block(self, dofs: np.ndarray) -> np.ndarray:
-        """(A^-1)[dofs][:, dofs] by :func:`pardiso_inverse_block` on this factor's
-        matrix (one more factorisation on a handle of its own, freed on return: peak
-        memory two factors), instead of len(dofs) solves."""
-        return pardiso_inverse_block(sp.csr_matrix((self._a, self._ja, self._ia), shape=(self.n, self.n)), dofs)
-
     def free(self) -> None:
         """Free the factor now (it is freed anyway when this object is collected)."""
         self._finalizer()
@@ -465,12 +468,10 @@ def pardiso_inverse_block(a: sp.spmatrix, dofs: np.ndarray) -> np.ndarray:
 
 
 def inverse_block(factor: Factor, dofs: np.ndarray, chunk: int = 64) -> np.ndarray:
-    """(A^-1)[dofs][:, dofs] (|S|, |S|), symmetric: by ``factor.inverse_block`` where the
-    backend has one (PARDISO: Schur complement), else by multi-RHS solves of
-    ``chunk`` unit columns (memory n x chunk x 8 bytes per buffer)."""
+    """(A^-1)[dofs][:, dofs] (|S|, |S|), symmetric, by multi-RHS solves of ``chunk``
+    unit columns with ``factor`` (memory n x chunk x 8 bytes per buffer); with the
+    matrix at hand and PARDISO, :func:`pardiso_inverse_block` makes it without solves."""
     dofs = np.asarray(dofs, dtype=np.int64)
-    if hasattr(factor, "inverse_block"):
-        return factor.inverse_block(dofs)
     n = factor.n
     out = np.zeros((len(dofs), len(dofs)))
     for start in range(0, len(dofs), chunk):
@@ -499,10 +500,10 @@ def solve_checked(factor: Factor, a: sp.spmatrix, f: np.ndarray) -> np.ndarray:
 ARPACK_TOL = 1e-10
 
 
-def lowest_modes(k_free: sp.spmatrix, m_free: sp.spmatrix, count: int, factor: Factor, *, method: str = "arpack"):
-    """Lowest ``count`` eigenpairs of K x = w^2 M x by shift-invert Lanczos (shift 0,
-    ``factor`` = K's factorisation; any other shift would need a factorisation of its
-    own; of ``k_free`` only the shape is read, so its upper triangle will do):
+def lowest_modes(m_free: sp.spmatrix, count: int, factor: Factor, *, method: str = "arpack"):
+    """Lowest ``count`` eigenpairs of K x = w^2 M x by shift-invert Lanczos (shift 0;
+    K enters through ``factor``, its factorisation, only: any other shift would need a
+    factorisation of its own; ``m_free`` a matrix or operator):
     ARPACK (``method="arpack"``, fixed v0, tol ARPACK_TOL) or :func:`block_lanczos`
     (``method="block"``, blocks of 8 right-hand sides; about as fast on 2 shared
     cores, see benchmarks/results/dense_solvers.md, and falls back to ARPACK on a
@@ -511,7 +512,7 @@ def lowest_modes(k_free: sp.spmatrix, m_free: sp.spmatrix, count: int, factor: F
     Returns (frequencies in Hz, mass-normalised vectors (count, nfree)); signs fixed
     so the largest entry of each vector is positive (deterministic).
     """
-    nfree = k_free.shape[0]
+    nfree = factor.n
     if not 1 <= count < nfree:
         raise InputError(f"modes: k = {count!r} must be between 1 and {nfree - 1} (free DOFs - 1)")
     if method not in ("arpack", "block"):
@@ -523,7 +524,7 @@ def lowest_modes(k_free: sp.spmatrix, m_free: sp.spmatrix, count: int, factor: F
         if method == "block":
             lam, vec = block_lanczos(m_free, count, factor)
         if lam is None:
-            lam, vec = arpack_modes(k_free, m_free, count, factor, tol=ARPACK_TOL)
+            lam, vec = arpack_modes(m_free, count, factor, tol=ARPACK_TOL)
         return _normalised(lam, vec, m_free)
 
 
@@ -544,12 +545,23 @@ def _normalised(lam: np.ndarray, vec: np.ndarray, m_free: sp.spmatrix):
     return freqs, out
 
 
-def arpack_modes(k_free: sp.spmatrix, m_free: sp.spmatrix, count: int, factor: Factor, tol: float = 0.0):
-    """(eigenvalues w^2, vectors (n, count)) by ARPACK shift-invert (shift 0), fixed v0."""
-    nfree = k_free.shape[0]
+def arpack_modes(m_free: sp.spmatrix, count: int, factor: Factor, tol: float = 0.0):
+    """(eigenvalues w^2, vectors (n, count)) by ARPACK shift-invert (shift 0), fixed v0,
+    a basis of ``arpack_basis(count)`` vectors."""
+    nfree = factor.n
     op = spla.LinearOperator((nfree, nfree), matvec=factor.solve, dtype=float)
     v0 = np.cos(np.arange(nfree) * 0.7) + 1.5
-    return spla.eigsh(k_free, k=count, M=m_free, sigma=0.0, which="LM", OPinv=op, v0=v0, tol=tol)
+    ncv = arpack_basis(count, nfree)
+    # in shift-invert mode eigsh reads of A its shape and type only: K^-1 stands for it
+    return spla.eigsh(op, k=count, M=m_free, sigma=0.0, which="LM", OPinv=op, v0=v0, tol=tol, ncv=ncv)
+
+
+def arpack_basis(count: int, nfree: int) -> int:
+    """ARPACK's basis size (vectors of nfree entries) for ``count`` modes: count + 10,
+    at least 20 (SciPy's default is 2 count + 1: for 20 modes on the paper girder at
+    355 k DOF, 30 vectors take 62 solves and 41 take 64, so 11 fewer vectors cost
+    nothing and save 0.1 GiB at 1.26 M DOF)."""
+    return min(nfree - 1, max(20, count + 10))
 
 
 def block_lanczos(

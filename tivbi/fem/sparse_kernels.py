@@ -12,7 +12,7 @@ import taichi as ti
 from tivbi import backend
 
 
-@ti.kernel
+@backend.kernel
 def _csr_matvec(
     indptr: ti.types.ndarray(dtype=ti.i32, ndim=1),
     indices: ti.types.ndarray(dtype=ti.i32, ndim=1),

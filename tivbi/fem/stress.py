@@ -151,7 +151,7 @@ def _compute_operator(model, at: str, ids: np.ndarray) -> np.ndarray:
 
     backend.ensure()
     shells = model.shells
-    _, geom = model.shell_element_data("K")
+    geom = model.shell_geometry()
     pts = POINTS[at]
     ne = len(ids)
     op = np.zeros((ne, len(pts), 8, 24))
@@ -172,7 +172,7 @@ def _compute_operator(model, at: str, ids: np.ndarray) -> np.ndarray:
 
 def shell_frames(model) -> np.ndarray:
     """(ne, 3, 3) element frames, rows e1, e2, e3 in global axes."""
-    _, geom = model.shell_element_data("K")
+    geom = model.shell_geometry()
     g = layouts.SHELL_GEOM
     return np.ascontiguousarray(geom[:, g.e1x : g.e3z + 1]).reshape(-1, 3, 3)
 

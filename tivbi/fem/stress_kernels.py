@@ -35,6 +35,7 @@ tension at both ends.
 
 import taichi as ti
 
+from tivbi import backend
 from tivbi.fem.layouts import SHELL_RESULTANTS as RES
 from tivbi.fem.line_kernels import line_frame
 from tivbi.fem.shell_kernels import (
@@ -62,7 +63,7 @@ MEMBRANE_ROWS = (RES.Nxx, RES.Nyy, RES.Nxy)
 PLATE_ROWS = (RES.Mxx, RES.Myy, RES.Mxy, RES.Qxz, RES.Qyz)
 
 
-@ti.kernel
+@backend.kernel
 def shell_resultant_operator(
     xe: ti.types.ndarray(dtype=ti.f64, ndim=3),
     mat: ti.types.ndarray(dtype=ti.f64, ndim=2),
@@ -140,7 +141,7 @@ def gather(u: ti.template(), conn: ti.template(), e, kk, nen: ti.template()):
     return ue
 
 
-@ti.kernel
+@backend.kernel
 def shell_resultant_products(
     op: ti.types.ndarray(dtype=ti.f64, ndim=4),
     conn: ti.types.ndarray(dtype=ti.i32, ndim=2),
@@ -160,7 +161,7 @@ def shell_resultant_products(
                     out[kk, e, p, r] = acc
 
 
-@ti.kernel
+@backend.kernel
 def line_end_forces(
     xe: ti.types.ndarray(dtype=ti.f64, ndim=3),
     up: ti.types.ndarray(dtype=ti.f64, ndim=2),

@@ -34,6 +34,7 @@ offsets in the ``R_*`` header of ``ri``) keep the argument count small.
 
 import taichi as ti
 
+from tivbi import backend
 from tivbi.fem.operator import (
     CHUNK_ROW,
     H_BNODE,
@@ -450,7 +451,7 @@ def scaled_mass_solve(ri: ti.template(), rf: ti.template(), st: ti.template(), d
     st[ri[R_SMAX]] = ti.max(st[ri[R_SMAX]], m)
 
 
-@ti.kernel
+@backend.kernel
 def advance(
     opi: ti.types.ndarray(dtype=ti.i32, ndim=1),
     kd: ti.types.ndarray(ndim=1),
@@ -519,7 +520,7 @@ def advance(
             scaled_mass_solve(ri, rf, st, 1.0 - kick * rf[ri[R_ALPHA]], dt)
 
 
-@ti.kernel
+@backend.kernel
 def finish(
     ri: ti.types.ndarray(dtype=ti.i32, ndim=1),
     rf: ti.types.ndarray(dtype=ti.f64, ndim=1),
