@@ -90,7 +90,7 @@ def one(h: float, backend: str, modes: int, arpack: bool) -> dict:
     if modes:
         rss0 = _rss_gb()
         t = time.perf_counter()
-        freqs, _ = solvers.lowest_modes(m, modes, fac)  # what FreeSystem.modes runs (ARPACK)
+        freqs, _ = solvers.lowest_modes(m, modes, fac)  # what FreeSystem.modes runs (Lanczos)
         rec["modes_s"] = time.perf_counter() - t
         rec["modes_rss_added_gb"] = _rss_gb() - rss0
         rec["frequencies_hz"] = [float(x) for x in freqs]
@@ -107,7 +107,7 @@ def one(h: float, backend: str, modes: int, arpack: bool) -> dict:
             t = time.perf_counter()
             with ti_backend.single_threaded_blas():
                 lam, vec = solvers.arpack_modes(m, modes, fac, tol=0.0)  # the tolerance before
-                fa, _ = solvers._normalised(lam, vec, m)
+                fa, _ = solvers._normalised(lam, np.ascontiguousarray(vec.T), m)
             rec["arpack_tol0_modes_s"] = time.perf_counter() - t
             rec["arpack_tol0_max_freq_rel_diff"] = float(np.max(np.abs(fa / freqs - 1)))
             del lam, vec
@@ -225,7 +225,7 @@ def _ratios(records: list[dict]) -> list[str]:
         for name, r in rs.items():
             if "block_modes_s" in r:
                 lines.append(
-                    f"- h = {h} m, {name}, 20 modes: ARPACK tol 1e-10 (lowest_modes) {r['modes_s']:.1f} s; "
+                    f"- h = {h} m, {name}, 20 modes: lowest_modes (its default method) {r['modes_s']:.1f} s; "
                     f"block Lanczos {r['block_modes_s']:.1f} s "
                     f"(frequencies within {r['block_max_freq_rel_diff']:.1e}); "
                     f"ARPACK tol 0 {r['arpack_tol0_modes_s']:.1f} s (within {r['arpack_tol0_max_freq_rel_diff']:.1e})"

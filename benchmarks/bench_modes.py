@@ -5,8 +5,8 @@ Writes benchmarks/results/modes.json and modes.md.
 
 Each size runs in its own process, which builds the girder, makes the free-DOF
 system's K (its upper triangle), factorises it (PARDISO where installed) and calls
-``FreeSystem.modes`` (ARPACK shift-invert, the matrix-free M; K's triangle is on
-disk during the Lanczos), as ``tivbi run`` does. Per size: seconds of the build,
+``FreeSystem.modes`` (shift-invert thick-restart Lanczos, the matrix-free M; K's
+triangle on disk from the Lanczos until it is next needed), as ``tivbi run`` does. Per size: seconds of the build,
 the factorisation and the eigen-solution, the resident memory (``VmRSS``) after
 each and the process's peak (``ru_maxrss``), in GiB (2^30 bytes) and GB (1e9).
 """

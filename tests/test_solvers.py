@@ -75,20 +75,20 @@ def test_backends_agree_on_10_lowest_frequencies_to_1e8_and_vectors_to_1e6(syste
         assert np.max(np.abs(v - vref)) < 1e-6 * np.max(np.abs(vref)), name
 
 
-def test_block_lanczos_and_default_modes_match_arpack_at_machine_precision_to_1e10(systems):
+def test_lanczos_block_and_arpack_modes_match_arpack_at_machine_precision_to_1e10(systems):
+    """The three eigen-solvers of lowest_modes (default thick-restart Lanczos, blocks
+    of 8, ARPACK at tol 1e-10) against ARPACK at tol 0: frequencies to 1e-10, vectors
+    to 1e-6 of their largest entry; each deterministic (bit-identical when repeated)."""
     system = systems[solvers.backend_names()[0]]
     m = system.mass()
     lam_a, vec_a = solvers.arpack_modes(m, 12, system.factor())  # tol 0: machine precision
-    f_a, v_a = solvers._normalised(lam_a, vec_a, m)
-    f_b, v_b = solvers.lowest_modes(m, 12, system.factor(), method="block")
-    assert np.max(np.abs(f_b / f_a - 1)) < 1e-10
-    assert np.max(np.abs(v_b - v_a)) < 1e-6 * np.max(np.abs(v_a))
-    f_l, v_l = solvers.lowest_modes(m, 12, system.factor())  # the default: ARPACK, tol 1e-10
-    assert np.max(np.abs(f_l / f_a - 1)) < 1e-10
-    assert np.max(np.abs(v_l - v_a)) < 1e-6 * np.max(np.abs(v_a))
-    # the result is deterministic (fixed start block)
-    f_c, v_c = solvers.lowest_modes(m, 12, system.factor(), method="block")
-    assert np.array_equal(f_b, f_c) and np.array_equal(v_b, v_c)
+    f_a, v_a = solvers._normalised(lam_a, np.ascontiguousarray(vec_a.T), m)
+    for method in solvers.METHODS:
+        f, v = solvers.lowest_modes(m, 12, system.factor(), method=method)
+        assert np.max(np.abs(f / f_a - 1)) < 1e-10, method
+        assert np.max(np.abs(v - v_a)) < 1e-6 * np.max(np.abs(v_a)), method
+        f2, v2 = solvers.lowest_modes(m, 12, system.factor(), method=method)
+        assert np.array_equal(f, f2) and np.array_equal(v, v2), method
 
 
 def test_backends_agree_on_flexibility_of_50_deck_dofs_to_1e10(girder, systems):
@@ -277,10 +277,10 @@ def test_pardiso_solves_read_the_factor_only_after_the_matrix_is_poisoned_and_fr
             assert _rel(fac.solve_at(rhs)[:, 0], fac.solve(rhs[:, 0])[dofs]) < 1e-12
 
 
-def test_modes_put_k_on_disk_during_the_eigen_solution_and_restore_it_bit_identically(girder, monkeypatch):
-    """FreeSystem.modes drops K's triangle from memory while the Lanczos runs (only
-    the factor is read) and restores it exactly; the modes equal those computed with
-    K held to 1e-12."""
+def test_modes_put_k_on_disk_and_it_comes_back_bit_identical_when_next_asked_for(girder, monkeypatch):
+    """FreeSystem.modes drops K's triangle from memory for the Lanczos (only the
+    factor is read) and leaves it on disk until it is next asked for; it then comes
+    back exactly; the modes equal those computed with K held to 1e-12."""
     system = free_system.FreeSystem(girder, girder.free_dofs(), solvers.backend_names()[0])
     before = system.stiffness_upper.copy()
     m = system.mass_operator()
@@ -294,8 +294,9 @@ def test_modes_put_k_on_disk_during_the_eigen_solution_and_restore_it_bit_identi
 
     monkeypatch.setattr(solvers, "lowest_modes", spy)
     f, _ = system.modes(6)
-    assert seen == {"held": False}
+    assert seen == {"held": False} and ("reduced", "K") not in system._factors
     after = system.stiffness_upper
     assert after is not before and (after != before).nnz == 0 and after.shape == before.shape
     assert after.indices.dtype == np.int32 and after.indptr.dtype == np.int32
+    assert system.stiffness_upper is after  # kept again
     assert np.abs(f / f_held - 1).max() <= 1e-12

@@ -9,7 +9,6 @@ blocks on disk for other processes working on the same bridge.
 
 from __future__ import annotations
 
-import contextlib
 import hashlib
 import os
 import tempfile
@@ -61,6 +60,7 @@ class FreeSystem:
         self._flex: dict = {}
         self._omega_max: float | None = None
         self._store: Path | None = None
+        self._parked = None  # (file, shape, parts) of K's triangle while it is on disk
 
     def attach_store(self, folder) -> None:
         """Keep modes and flexibility blocks in ``folder`` too (created if needed): a
@@ -105,28 +105,28 @@ class FreeSystem:
         each call (0.8 GB at 1.26 M DOF; the solvers here read the triangle)."""
         return solvers.symmetric_from_upper(self.stiffness_upper)
 
-    @contextlib.contextmanager
-    def _stiffness_on_disk(self):
-        """K's kept triangle written to a temporary file and dropped from memory while
-        the block runs, read back after (the factors hold no reference to it): 0.4 GiB
-        less at the eigen-solution's peak at 1.26 M DOF. Where another reference keeps
-        it alive (a caller's), nothing is gained and nothing breaks."""
-        key = ("reduced", "K")
-        k = self._factors.pop(key, None)
+    def _park_stiffness(self) -> None:
+        """Write K's kept triangle to a temporary file and drop it from memory (the
+        factors hold no reference to it); :meth:`_reduced` reads it back when it is
+        next asked for. The eigen-solution reads K's factor only, so this takes 0.4 GiB
+        off its peak at 1.26 M DOF and off what is held after it. Where another
+        reference keeps the triangle alive (a caller's), nothing is gained and nothing
+        breaks."""
+        k = self._factors.pop(("reduced", "K"), None)
         if k is None:
-            yield
             return
-        shape = k.shape
-        with tempfile.TemporaryFile(prefix="tivbi-K-") as f:
-            for part in (k.data, k.indices, k.indptr):
-                np.save(f, part)
-            del k, part
-            try:
-                yield
-            finally:
-                f.seek(0)
-                parts = [np.load(f) for _ in range(3)]
-                self._factors[key] = sp.csr_matrix(tuple(parts), shape=shape, copy=False)
+        f = tempfile.TemporaryFile(prefix="tivbi-K-")  # deleted when closed
+        for part in (k.data, k.indices, k.indptr):
+            part.tofile(f)
+        self._parked = (f, k.shape, [(part.dtype, part.size) for part in (k.data, k.indices, k.indptr)])
+
+    def _unpark_stiffness(self) -> sp.csr_matrix:
+        f, shape, parts = self._parked
+        self._parked = None
+        with f:
+            f.seek(0)
+            arrays = [np.fromfile(f, dtype=dtype, count=size) for dtype, size in parts]
+        return sp.csr_matrix(tuple(arrays), shape=shape, copy=False)
 
     def mass(self, lumped: bool = False) -> sp.csr_matrix:
         """Reduced mass M_ff (kg, kg m^2), consistent or lumped."""
@@ -136,6 +136,8 @@ class FreeSystem:
         """The reduced K (its upper triangle) or M, kept; the model's full copy is freed
         (consistent M and K: about 0.8 GB each at 1.26 M DOF) once the free DOFs are known."""
         k = ("reduced", key)
+        if k not in self._factors and key == "K" and self._parked is not None:
+            self._factors[k] = self._unpark_stiffness()
         if k not in self._factors:
             reduced = self.reduce(build())
             self._factors[k] = solvers.upper_csr(reduced) if key == "K" else reduced
@@ -242,8 +244,8 @@ class FreeSystem:
                 with progress.phase(f"{int(k)} lowest modes ({self.n} free DOF)"):
                     m = self.mass(True) if lumped else self.mass_operator()  # lumped: a diagonal
                     factor = self.factor()
-                    with self._stiffness_on_disk():  # the eigen-solution reads K's factor only
-                        f, v = solvers.lowest_modes(m, int(k), factor)
+                    self._park_stiffness()  # the eigen-solution reads K's factor only
+                    f, v = solvers.lowest_modes(m, int(k), factor)
                 return {"frequencies_hz": f, "vectors": v}
 
             arrays = self._stored(f"modes-{int(k)}-{'lumped' if lumped else 'consistent'}", compute)

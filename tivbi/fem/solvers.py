@@ -212,6 +212,11 @@ def _release(fn, pt: np.ndarray, n: int, iparm: np.ndarray) -> None:
 #: 10 % of the best time per column at 1 M DOF; memory 2 n x 64 x 8 bytes)
 SOLVE_PANEL = 64
 
+#: right-hand-side counts that PARDISO (the MKL wheel here, 2 threads) solves more slowly in
+#: one call than one by one: on the paper girder 2 RHS take 0.335 s against 2 x 0.104 s
+#: at 355 k DOF and 0.665 s against 2 x 0.307 s at 1.26 M DOF (4 RHS: 0.17 and 0.71 s)
+SLOW_NRHS = (2, 3)
+
 
 #: what a factor passes PARDISO for A's values and columns once it is factorised
 _NO_MATRIX = np.zeros(1)
@@ -388,6 +393,8 @@ class PardisoFactor:
         nrhs = 1 if b.ndim == 1 else b.shape[1]
         if nrhs == 0:
             return np.zeros(b.shape)
+        if nrhs in SLOW_NRHS:  # one column at a time is faster (see SLOW_NRHS)
+            return np.stack([self.solve(np.ascontiguousarray(b[:, j])) for j in range(nrhs)], axis=1)
         if b.ndim == 1 or b.flags.f_contiguous:  # PARDISO's layout: column-major n x nrhs
             x = np.empty_like(b, order="F")
             self._call(33, b, x, nrhs)
@@ -499,15 +506,33 @@ def solve_checked(factor: Factor, a: sp.spmatrix, f: np.ndarray) -> np.ndarray:
 #: agree with tol = 0 (machine precision) to ~1e-14, with 15 % fewer solves
 ARPACK_TOL = 1e-10
 
+#: block size of the default eigen-solver (``method="lanczos"``): a Krylov space from
+#: one vector holds one vector of each eigenspace, so a single-vector Lanczos with full
+#: reorthogonalisation misses the second mode of a double eigenvalue (a square plate's);
+#: blocks of two find pairs (symmetric structures' repeated modes), at about 1.2 x the
+#: solves of a single vector
+LANCZOS_BLOCK = 2
 
-def lowest_modes(m_free: sp.spmatrix, count: int, factor: Factor, *, method: str = "arpack"):
+#: basis vectors of the default eigen-solver beyond the modes wanted: the basis is the
+#: solver's memory (n (count + this + block) 8 bytes)
+LANCZOS_EXTRA = 16
+
+#: rows per block where a basis is combined in place (Ritz vectors; temporary 8 x k x this bytes)
+ROW_BLOCK = 65536
+
+METHODS = ("lanczos", "block", "arpack")
+
+
+def lowest_modes(m_free: sp.spmatrix, count: int, factor: Factor, *, method: str = "lanczos"):
     """Lowest ``count`` eigenpairs of K x = w^2 M x by shift-invert Lanczos (shift 0;
     K enters through ``factor``, its factorisation, only: any other shift would need a
     factorisation of its own; ``m_free`` a matrix or operator):
-    ARPACK (``method="arpack"``, fixed v0, tol ARPACK_TOL) or :func:`block_lanczos`
-    (``method="block"``, blocks of 8 right-hand sides; about as fast on 2 shared
-    cores, see benchmarks/results/dense_solvers.md, and falls back to ARPACK on a
-    breakdown).
+    :func:`block_lanczos` with blocks of LANCZOS_BLOCK vectors and ``count +
+    LANCZOS_EXTRA`` basis vectors (``method="lanczos"``, the default: the least
+    memory), the same with blocks of 8 (``"block"``) or ARPACK (``"arpack"``: fixed
+    v0, tol ARPACK_TOL; SciPy's extraction holds its basis, a copy and the vectors
+    at once: 1.6 x the memory).
+    The Lanczos methods fall back to ARPACK on a breakdown.
 
     Returns (frequencies in Hz, mass-normalised vectors (count, nfree)); signs fixed
     so the largest entry of each vector is positive (deterministic).
@@ -515,34 +540,37 @@ def lowest_modes(m_free: sp.spmatrix, count: int, factor: Factor, *, method: str
     nfree = factor.n
     if not 1 <= count < nfree:
         raise InputError(f"modes: k = {count!r} must be between 1 and {nfree - 1} (free DOFs - 1)")
-    if method not in ("arpack", "block"):
-        raise InputError(f"modes: method = {method!r}: accepted arpack, block")
-    lam = vec = None
+    if method not in METHODS:
+        raise InputError(f"modes: method = {method!r}: accepted {', '.join(METHODS)}")
+    lam = rows = None
     # The dense work between solves is on tall thin blocks (memory bound): OpenBLAS's
     # threads gain nothing there and, spinning against MKL's, cost 2-10 x on 2 cores.
     with backend.single_threaded_blas():
-        if method == "block":
-            lam, vec = block_lanczos(m_free, count, factor)
+        if method == "lanczos" and count + LANCZOS_EXTRA + LANCZOS_BLOCK <= nfree:
+            lam, rows = block_lanczos(m_free, count, factor, block=LANCZOS_BLOCK, basis=count + LANCZOS_EXTRA)
+        elif method == "block":
+            lam, rows = block_lanczos(m_free, count, factor)
         if lam is None:
             lam, vec = arpack_modes(m_free, count, factor, tol=ARPACK_TOL)
-        return _normalised(lam, vec, m_free)
+            rows = np.ascontiguousarray(vec.T)
+            del vec
+        return _normalised(lam, rows, m_free)
 
 
-def _normalised(lam: np.ndarray, vec: np.ndarray, m_free: sp.spmatrix):
-    """Sorted (Hz, vectors (count, n)), mass-normalised, largest entry positive: of
-    entries within 1e-6 of the largest magnitude (mirror images in a symmetric
-    structure), the first, so that the sign does not hang on rounding. Rows are made
-    one at a time (memory: the result and one vector, not copies of the block)."""
-    order = np.argsort(lam)
-    out = np.empty((len(lam), vec.shape[0]))
-    for i, j in enumerate(order):
-        v = out[i]
-        v[:] = vec[:, j]
+def _normalised(lam: np.ndarray, rows: np.ndarray, m_free: sp.spmatrix):
+    """Sorted (Hz, vectors (count, n)) from eigenvalues and vectors as rows (count, n),
+    which are mass-normalised in place, largest entry positive: of entries within
+    1e-6 of the largest magnitude (mirror images in a symmetric structure), the
+    first, so that the sign does not hang on rounding."""
+    for v in rows:
         v /= np.sqrt(v @ (m_free @ v))
         mag = np.abs(v)
         v *= np.sign(v[np.argmax(mag >= (1.0 - 1e-6) * mag.max())])
+    order = np.argsort(lam)
+    if np.any(order != np.arange(len(lam))):
+        rows = rows[order]
     freqs = np.sqrt(np.clip(lam[order], 0.0, None)) / (2.0 * np.pi)
-    return freqs, out
+    return freqs, rows
 
 
 def arpack_modes(m_free: sp.spmatrix, count: int, factor: Factor, tol: float = 0.0):
@@ -571,7 +599,7 @@ def block_lanczos(
     block: int | None = None,
     basis: int | None = None,
     tol: float = 1e-7,
-    max_solves: int = 200,
+    max_solves: int = 400,
     stats: dict | None = None,
 ):
     """Lowest ``count`` eigenpairs of K x = lam M x by block Lanczos on T = K^-1 M
@@ -579,15 +607,17 @@ def block_lanczos(
     and thick restarts; ``factor`` = K's factorisation.
 
     Each step solves one block of ``block`` right-hand sides (default 8, count / 4
-    above 32 modes) and multiplies M once; the basis Q and M Q hold at most ``basis``
-    vectors each (default 2 count + 2 block; memory 2 n basis 8 bytes). Converged when
-    every wanted Ritz pair has ||T x - theta x||_M <= tol theta: the eigenvalue error
-    is then about tol^2 (frequencies to ~1e-14 at the default 1e-7), the vectors'
-    about tol / (relative gap). The start block is fixed (seeded): deterministic.
+    above 32 modes) and multiplies M three times (the M-products of the basis are
+    not kept); the basis holds at most ``basis`` + ``block`` vectors (default
+    2 count + 3 block): that is the memory, n (basis + block) 8 bytes, and the
+    eigenvectors are made in its first rows in place. Converged when every wanted
+    Ritz pair has ||T x - theta x||_M <= tol theta: the eigenvalue error is then
+    about tol^2 (frequencies to ~1e-14 at the default 1e-7), the vectors' about
+    tol / (relative gap). The start block is fixed (seeded): deterministic.
 
-    Returns (lam (count,), vectors (n, count)), or (None, None) after a breakdown
-    (the block lost rank) or ``max_solves`` blocks without convergence.
-    ``stats`` (a dict), if given, receives counts and seconds.
+    Returns (lam (count,) ascending, vectors as rows (count, n)), or (None, None)
+    after a breakdown (the block lost rank) or ``max_solves`` blocks without
+    convergence. ``stats`` (a dict), if given, receives counts and seconds.
     """
     start = time.perf_counter()
     n = m_free.shape[0]
@@ -595,37 +625,37 @@ def block_lanczos(
     mmax = max(int(basis or 2 * count + 2 * p), count + 2 * p)
     if mmax + p > n:
         return None, None
-    q = np.empty((n, mmax + p), order="F")  # basis; its column blocks are contiguous
-    mq = np.empty((n, mmax + p), order="F")  # M times the basis
+    # the basis as columns of a column-major view of one flat buffer, so that its
+    # first ``count`` columns, the eigenvectors at the end, are the buffer's start
+    buffer = np.empty((mmax + p) * n)
+    q = buffer.reshape(mmax + p, n).T
     h = np.zeros((mmax + p, mmax + p))  # Q^T M T Q, block Hessenberg
     w = np.random.default_rng(20240605).standard_normal((n, p))
-    w, mw, _ = _m_orthonormal(w, m_free @ w)
+    w, m_last, _ = _m_orthonormal(w, m_free @ w)  # m_last: M times the newest block
     if w is None:
         return None, None
-    q[:, :p], mq[:, :p] = w, mw
+    q[:, :p] = w
     nk, nb = 0, p  # columns whose T image is in h; columns of the basis
-    clock = {"solve_s": 0.0, "mass_s": 0.0}
+    solve_s = 0.0
     solves = 0
     while solves < max_solves:
         t0 = time.perf_counter()
-        w = np.ascontiguousarray(factor.solve(mq[:, nk:nb]))  # T q_block = K^-1 (M q_block)
+        w = np.ascontiguousarray(factor.solve(m_last))  # T q_block = K^-1 (M q_block)
         t1 = time.perf_counter()
         solves += 1
-        # classical Gram-Schmidt twice against the basis (M inner product via M Q)
-        c = mq[:, :nb].T @ w
+        # classical Gram-Schmidt twice against the basis in the M inner product
+        c = q[:, :nb].T @ (m_free @ w)
         w -= q[:, :nb] @ c
-        c2 = mq[:, :nb].T @ w
+        c2 = q[:, :nb].T @ (m_free @ w)
         w -= q[:, :nb] @ c2
         h[:nb, nk:nb] = c + c2
         scale = float(np.sqrt(np.max(np.sum((c + c2) ** 2, axis=0))))  # M-norm of T q projected on Q
-        t2 = time.perf_counter()
         mw = m_free @ w
-        clock["solve_s"] += t1 - t0
-        clock["mass_s"] += time.perf_counter() - t2
-        w, mw, r = _m_orthonormal(w, mw, scale)
+        solve_s += t1 - t0
+        w, m_last, r = _m_orthonormal(w, mw, scale)
         if w is None:
             return None, None
-        q[:, nb : nb + p], mq[:, nb : nb + p] = w, mw
+        q[:, nb : nb + p] = w
         h[nb : nb + p, nk:nb] = r
         nk, nb = nb, nb + p
         theta, y = np.linalg.eigh(0.5 * (h[:nk, :nk] + h[:nk, :nk].T))
@@ -640,21 +670,31 @@ def block_lanczos(
                     block=p,
                     max_resid=float(resid.max()),
                     total_s=time.perf_counter() - start,
-                    **clock,
+                    solve_s=solve_s,
                 )
             if np.all(theta[:count] > 0) and np.all(resid <= tol):
-                return 1.0 / theta[:count], q[:, :nk] @ y[:, :count]
+                _combine_in_place(q, nk, y[:, :count])
+                del q, w
+                buffer.resize(count * n, refcheck=False)  # the eigenvectors; the rest is freed
+                return 1.0 / theta[:count], buffer.reshape(count, n)
         if nb + p > mmax:  # thick restart: keep the best Ritz vectors and the last block
             keep = min(nk - p, count + p)
-            q[:, :keep] = q[:, :nk] @ y[:, :keep]
-            mq[:, :keep] = mq[:, :nk] @ y[:, :keep]
-            q[:, keep : keep + p], mq[:, keep : keep + p] = q[:, nk:nb], mq[:, nk:nb]
+            _combine_in_place(q, nk, y[:, :keep])
+            q[:, keep : keep + p] = q[:, nk:nb]
             coupling = h[nk:nb, :nk] @ y[:, :keep]
             h[:] = 0.0
             h[:keep, :keep] = np.diag(theta[:keep])
             h[keep : keep + p, :keep] = coupling
             nk, nb = keep, keep + p
     return None, None
+
+
+def _combine_in_place(q: np.ndarray, ncols: int, y: np.ndarray) -> None:
+    """q[:, :k] = q[:, :ncols] @ y (y (ncols, k), k <= ncols) row block by row block:
+    each block's rows depend on themselves only, so no n x k temporary is made."""
+    k = y.shape[1]
+    for r in range(0, q.shape[0], ROW_BLOCK):
+        q[r : r + ROW_BLOCK, :k] = q[r : r + ROW_BLOCK, :ncols] @ y
 
 
 def _m_orthonormal(w: np.ndarray, mw: np.ndarray, scale: float | None = None):
