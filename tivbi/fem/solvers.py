@@ -531,7 +531,7 @@ def lowest_modes(m_free: sp.spmatrix, count: int, factor: Factor, *, method: str
     LANCZOS_EXTRA`` basis vectors (``method="lanczos"``, the default: the least
     memory), the same with blocks of 8 (``"block"``) or ARPACK (``"arpack"``: fixed
     v0, tol ARPACK_TOL; SciPy's extraction holds its basis, a copy and the vectors
-    at once: 1.6 x the memory).
+    at once: 1.4 x the peak above the factor at 1.26 M DOF).
     The Lanczos methods fall back to ARPACK on a breakdown.
 
     Returns (frequencies in Hz, mass-normalised vectors (count, nfree)); signs fixed
