@@ -300,3 +300,20 @@ def test_modes_put_k_on_disk_and_it_comes_back_bit_identical_when_next_asked_for
     assert after.indices.dtype == np.int32 and after.indptr.dtype == np.int32
     assert system.stiffness_upper is after  # kept again
     assert np.abs(f / f_held - 1).max() <= 1e-12
+
+
+def test_modes_keep_k_in_memory_where_the_temporary_file_cannot_be_written_exactly(girder, monkeypatch):
+    """No room on disk for K's triangle: the modes are computed with K kept in memory
+    (the same object), and equal those of a system that could park it, exactly."""
+    backend = solvers.backend_names()[0]
+    reference = free_system.FreeSystem(girder, girder.free_dofs(), backend).modes(4)
+
+    def no_room(*args, **kwargs):
+        raise OSError(28, "No space left on device")
+
+    system = free_system.FreeSystem(girder, girder.free_dofs(), backend)
+    k = system.stiffness_upper
+    monkeypatch.setattr(free_system.tempfile, "TemporaryFile", no_room)
+    f, v = system.modes(4)
+    assert system._factors[("reduced", "K")] is k
+    assert np.array_equal(f, reference[0]) and np.array_equal(v, reference[1])
