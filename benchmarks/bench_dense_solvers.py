@@ -99,7 +99,7 @@ def one(h: float, backend: str, modes: int, arpack: bool) -> dict:
             t = time.perf_counter()
             with ti_backend.single_threaded_blas():
                 lam, vec = solvers.block_lanczos(m, modes, fac, stats=stats)
-                fb, _ = solvers._normalised(lam, vec, m)
+            fb = np.sqrt(lam) / (2.0 * np.pi)  # ascending
             rec["block_modes_s"] = time.perf_counter() - t
             rec["block_stats"] = {key: (round(v, 3) if isinstance(v, float) else v) for key, v in stats.items()}
             rec["block_max_freq_rel_diff"] = float(np.max(np.abs(fb / freqs - 1)))
@@ -107,7 +107,7 @@ def one(h: float, backend: str, modes: int, arpack: bool) -> dict:
             t = time.perf_counter()
             with ti_backend.single_threaded_blas():
                 lam, vec = solvers.arpack_modes(m, modes, fac, tol=0.0)  # the tolerance before
-                fa, _ = solvers._normalised(lam, np.ascontiguousarray(vec.T), m)
+            fa = np.sqrt(np.sort(lam)) / (2.0 * np.pi)
             rec["arpack_tol0_modes_s"] = time.perf_counter() - t
             rec["arpack_tol0_max_freq_rel_diff"] = float(np.max(np.abs(fa / freqs - 1)))
             del lam, vec

@@ -115,17 +115,18 @@ class FreeSystem:
         k = self._factors.pop(("reduced", "K"), None)
         if k is None:
             return
+        parts = (k.data, k.indices, k.indptr)
         f = None
         try:
             f = tempfile.TemporaryFile(prefix="tivbi-K-")  # deleted when closed
-            for part in (k.data, k.indices, k.indptr):
+            for part in parts:
                 part.tofile(f)
         except OSError:  # no room for it on disk: it stays in memory
             if f is not None:
                 f.close()
             self._factors[("reduced", "K")] = k
             return
-        self._parked = (f, k.shape, [(part.dtype, part.size) for part in (k.data, k.indices, k.indptr)])
+        self._parked = (f, k.shape, [(part.dtype, part.size) for part in parts])
 
     def _unpark_stiffness(self) -> sp.csr_matrix:
         f, shape, parts = self._parked

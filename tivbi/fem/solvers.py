@@ -546,7 +546,7 @@ def lowest_modes(m_free: sp.spmatrix, count: int, factor: Factor, *, method: str
     # The dense work between solves is on tall thin blocks (memory bound): OpenBLAS's
     # threads gain nothing there and, spinning against MKL's, cost 2-10 x on 2 cores.
     with backend.single_threaded_blas():
-        if method == "lanczos" and count + LANCZOS_EXTRA + LANCZOS_BLOCK <= nfree:
+        if method == "lanczos":  # (None, None) where the basis would not fit: ARPACK
             lam, rows = block_lanczos(m_free, count, factor, block=LANCZOS_BLOCK, basis=count + LANCZOS_EXTRA)
         elif method == "block":
             lam, rows = block_lanczos(m_free, count, factor)
