@@ -4,11 +4,11 @@ Run:  python benchmarks/bench_modes.py [--sizes 0.125 0.0625] [--modes 20]
 Writes benchmarks/results/modes.json and modes.md.
 
 Each size runs in its own process, which builds the girder, makes the free-DOF
-system's K (its upper triangle), factorises it (PARDISO where installed) and calls
-``FreeSystem.modes`` (shift-invert thick-restart Lanczos, the matrix-free M; K's
-triangle on disk from the Lanczos until it is next needed), as ``tivbi run`` does. Per size: seconds of the build,
+system's K (its upper triangle) and M, factorises K (PARDISO where installed) and
+calls ``FreeSystem.modes`` (shift-invert thick-restart block Lanczos; K's triangle on
+disk from the Lanczos until it is next needed), as ``tivbi run`` does. Per size: seconds of the build,
 the factorisation and the eigen-solution, the resident memory (``VmRSS``) after
-each and the process's peak (``ru_maxrss``), in GiB (2^30 bytes) and GB (1e9).
+each and the process's peak (``ru_maxrss``) up to the factor and in all, in GiB (2^30 bytes) and GB (1e9).
 """
 
 from __future__ import annotations
@@ -39,10 +39,12 @@ model = presets.bridge("paper", h=h)
 system = model.system()
 rec["free_dof"] = system.n
 rec["k_triangle_entries"] = int(system.stiffness_upper.nnz)
+rec["m_entries"] = int(system.mass().nnz)  # assembled before the factor, as in FreeSystem.modes
 rec.update(build_s=time.perf_counter() - t, rss_build=rss())
 t = time.perf_counter()
 factor = system.factor()
 rec.update(factor_s=time.perf_counter() - t, rss_factor=rss(), backend=system.backend, factor_entries=factor.entries)
+rec["peak_factor"] = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024
 t = time.perf_counter()
 freqs, _ = system.modes(count)
 rec.update(eigen_s=time.perf_counter() - t, rss_modes=rss())
@@ -77,11 +79,11 @@ def main() -> int:
         f"{stamp}, {os.cpu_count()} cores, each size in its own process; memory in GiB (GB in brackets).",
         "",
         "| h (m) | free DOF | backend | factor entries | build (s) | factor (s) | modes (s) | factor + modes (s) "
-        "| RSS built | RSS factorised | peak | lowest, highest (Hz) | load |",
-        "|---:|---:|---|---:|---:|---:|---:|---:|---:|---:|---:|---|---:|",
+        "| RSS built | RSS factorised | peak to the factor | peak | lowest, highest (Hz) | load |",
+        "|---:|---:|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---|---:|",
     ]
     for r in rows:
-        mem = [f"{r[k] / gib:.2f} ({r[k] / gb:.2f})" for k in ("rss_build", "rss_factor", "peak")]
+        mem = [f"{r[k] / gib:.2f} ({r[k] / gb:.2f})" for k in ("rss_build", "rss_factor", "peak_factor", "peak")]
         lines.append(
             f"| {r['h_m']:g} | {r['free_dof']} | {r['backend']} | {r['factor_entries'] / 1e6:.1f} M | "
             f"{r['build_s']:.1f} | {r['factor_s']:.1f} | {r['eigen_s']:.1f} | {r['factor_s'] + r['eigen_s']:.1f} | "

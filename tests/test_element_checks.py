@@ -9,6 +9,8 @@ import numpy as np
 import pytest
 import shell_problems as sp
 
+from tivbi.fem.assembly import BlockPattern
+
 E, NU = 1.0e6, 0.25
 
 
@@ -226,6 +228,29 @@ def test_matrix_free_apply_mass_equals_assembled_M_times_u_to_1e_12(lumped):
     rel = np.abs(y - ref).max() / np.abs(ref).max()
     print(f"\n[operator] |M_mf u - M u|_max / |M u|_max = {rel:.2e} (lumped={lumped})")
     assert rel <= 1e-12
+
+
+@pytest.mark.parametrize("lumped", [False, True], ids=["consistent", "lumped"])
+def test_mass_without_block_zeros_equals_block_assembly_of_full_element_matrices_to_1e_15(lumped):
+    """Model.mass stores the shells' mass as one scalar pattern per DOF (6 entries a
+    node pair): it equals the 6x6-block assembly (BlockPattern) of the same elements'
+    full 24 x 24 (and the lines' 12 x 12) matrices to 1e-15 of its largest entry, with
+    at most 1/4 of the block assembly's stored entries."""
+    m = _mixed_model()
+    key = "ML" if lumped else "M"
+    mq, dens = m.shell_element_data(key)
+    per_dof = np.repeat(dens, 3, axis=1)
+    me = (mq[:, :, None, :, None] * (np.eye(6)[None, None] * per_dof[:, None, :, None])[:, :, :, None, :]).reshape(
+        len(mq), 24, 24
+    )
+    lconn = m.line_element_data()[0]
+    block = BlockPattern(len(m.nodes), [m.shells.connectivity, lconn]).assemble([me, m.line_element_matrices(key)])
+    mass = m.mass(lumped=lumped)
+    assert mass.has_canonical_format
+    assert abs(mass - block).max() <= 1e-15 * abs(block).max()
+    assert mass.nnz <= block.nnz / 4
+    if lumped:
+        assert mass.nnz == (mass.diagonal() != 0).sum()  # a diagonal, stored as one
 
 
 def _sparse_parts(A):

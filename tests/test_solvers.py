@@ -238,19 +238,6 @@ def test_kept_upper_triangle_rebuilds_k_to_1e_15_and_is_not_copied_again(girder,
     assert abs(kh - (full + a0 * system.mass())).max() <= 1e-12 * abs(kh).max()
 
 
-def test_modes_with_the_matrix_free_mass_equal_those_with_the_assembled_mass_to_1e12(girder):
-    """FreeSystem.modes multiplies by M element by element (M_ff never assembled):
-    the frequencies equal those with the assembled M_ff to 1e-12, the vectors to 1e-8."""
-    system = free_system.FreeSystem(girder, girder.free_dofs(), "superlu")
-    f_op, v_op = system.modes(10)
-    x = np.cos(np.arange(system.n) * 0.37)
-    m = system.mass()
-    assert _rel(system.mass_operator() @ x, m @ x) <= 1e-14
-    f_m, v_m = solvers.lowest_modes(m, 10, system.factor())
-    assert np.abs(f_op / f_m - 1).max() <= 1e-12
-    assert _rel(v_op, v_m) <= 1e-8
-
-
 @needs_pardiso
 def test_pardiso_solves_read_the_factor_only_after_the_matrix_is_poisoned_and_freed_to_1e12(systems):
     """A PARDISO factor keeps no reference to A (so the caller may free it): solves,
@@ -283,8 +270,7 @@ def test_modes_put_k_on_disk_and_it_comes_back_bit_identical_when_next_asked_for
     back exactly; the modes equal those computed with K held to 1e-12."""
     system = free_system.FreeSystem(girder, girder.free_dofs(), solvers.backend_names()[0])
     before = system.stiffness_upper.copy()
-    m = system.mass_operator()
-    f_held, _ = solvers.lowest_modes(m, 6, system.factor())
+    f_held, _ = solvers.lowest_modes(system.mass(), 6, system.factor())
     seen = {}
     real = solvers.lowest_modes
 

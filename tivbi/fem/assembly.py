@@ -1,8 +1,11 @@
-"""Assembly of element matrices into a 6x6-block (BSR) sparsity pattern.
+"""Assembly of element matrices into global sparse matrices.
 
-The pattern is computed once from the connectivities (NumPy, vectorised). Each
-global block is the sum of its element contributions gathered in a fixed order
-by a Taichi kernel: no float atomics, so results are bit-identical run to run.
+:class:`BlockPattern` (the stiffness): a 6x6-block (BSR) sparsity pattern computed
+once from the connectivities (NumPy, vectorised); each global block is the sum of
+its element contributions gathered in a fixed order by a Taichi kernel: no float
+atomics, so results are bit-identical run to run. :func:`assemble_isotropic` (the
+shells' mass, the same on each DOF of a node) stores 6 entries a node pair instead
+of 36; :func:`assemble_elements` sums a few dense element matrices (the lines').
 """
 
 from dataclasses import dataclass
@@ -91,3 +94,51 @@ class BlockPattern:
         n6 = 6 * self.n_nodes
         bsr = sp.bsr_matrix((data, self.indices, self.indptr), shape=(n6, n6))
         return bsr.tocsr()
+
+
+def assemble_isotropic(
+    n_nodes: int, conn: np.ndarray, node_matrices: np.ndarray, dof_weights: np.ndarray
+) -> sp.csr_matrix:
+    """Global matrix (6n x 6n, CSR) of elements that act alike and uncoupled on each of
+    a node's six DOFs (the shells' mass: isotropic per node, the same in every frame):
+    element e adds ``node_matrices[e, a, b] * dof_weights[e, c]`` at (6 conn[e, a] + c,
+    6 conn[e, b] + c). Stored without the zeros of the 6 x 6 node blocks
+    (:class:`BlockPattern` holds 36 entries a node pair, this 6). Deterministic: each
+    scalar pattern is summed by SciPy in a fixed order.
+
+    conn (ne, nen) node ids; node_matrices (ne, nen, nen); dof_weights (ne, 6)."""
+    n = int(n_nodes)
+    conn = np.asarray(conn, dtype=np.int64)
+    nen = conn.shape[1]
+    rows, cols = np.repeat(conn, nen, axis=1).ravel(), np.tile(conn, (1, nen)).ravel()
+    weights = np.asarray(dof_weights, dtype=float)
+    keys = [weights[:, c].tobytes() for c in range(6)]
+    scalar = {}  # each distinct weight column -> its summed values on the one scalar pattern
+    for c, key in enumerate(keys):
+        if key not in scalar:
+            s = sp.csr_matrix(((node_matrices * weights[:, c, None, None]).ravel(), (rows, cols)), shape=(n, n))
+            scalar[key] = s.data
+    indptr, indices = s.indptr, s.indices
+    counts = np.diff(indptr)
+    indptr6 = np.zeros(6 * n + 1, dtype=np.int64)
+    indptr6[1:] = np.cumsum(np.repeat(counts, 6))
+    row = np.repeat(np.arange(n, dtype=np.int64), counts)
+    within = np.arange(len(indices), dtype=np.int64) - indptr[row]
+    indices6 = np.empty(6 * len(indices), dtype=np.int32)
+    data6 = np.empty(6 * len(indices))
+    for c in range(6):  # row 6 i + c: row i's pattern, columns 6 j + c
+        pos = indptr6[6 * row + c] + within
+        indices6[pos] = 6 * indices + c
+        data6[pos] = scalar[keys[c]]
+    return sp.csr_matrix((data6, indices6, indptr6.astype(np.int32)), shape=(6 * n, 6 * n))
+
+
+def assemble_elements(n_nodes: int, conn: np.ndarray, element_matrices: np.ndarray) -> sp.csr_matrix:
+    """Global matrix (6n x 6n, CSR) of a few elements' dense matrices (ne, 6 nen,
+    6 nen) with connectivity conn (ne, nen), summed by SciPy (deterministic)."""
+    n6 = 6 * int(n_nodes)
+    conn = np.asarray(conn, dtype=np.int64)
+    dofs = (6 * conn[:, :, None] + np.arange(6)).reshape(len(conn), 6 * conn.shape[1])
+    nd = dofs.shape[1]
+    rows, cols = np.repeat(dofs, nd, axis=1).ravel(), np.tile(dofs, (1, nd)).ravel()
+    return sp.csr_matrix((np.asarray(element_matrices, dtype=float).ravel(), (rows, cols)), shape=(n6, n6))

@@ -18,11 +18,10 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 import scipy.sparse as sp
-import scipy.sparse.linalg as spla
 
 from tivbi import progress
 from tivbi.errors import InputError
-from tivbi.fem import solvers
+from tivbi.fem import solvers, sparse_kernels
 from tivbi.fem.partitioned import PartialSolves, PartitionedSolve, TwoSolves
 from tivbi.resources import memory_limit_bytes
 
@@ -137,12 +136,13 @@ class FreeSystem:
         return sp.csr_matrix(tuple(arrays), shape=shape, copy=False)
 
     def mass(self, lumped: bool = False) -> sp.csr_matrix:
-        """Reduced mass M_ff (kg, kg m^2), consistent or lumped."""
+        """Reduced mass M_ff (kg, kg m^2), consistent or lumped (0.14 GB consistent at
+        1.26 M DOF: 6 entries a node pair, :meth:`Model.mass`)."""
         return self._reduced("ML" if lumped else "M", lambda: self.model.mass(lumped))
 
     def _reduced(self, key, build: Callable):
         """The reduced K (its upper triangle) or M, kept; the model's full copy is freed
-        (consistent M and K: about 0.8 GB each at 1.26 M DOF) once the free DOFs are known."""
+        (K: about 0.8 GB at 1.26 M DOF) once the free DOFs are known."""
         k = ("reduced", key)
         if k not in self._factors and key == "K" and self._parked is not None:
             self._factors[k] = self._unpark_stiffness()
@@ -152,18 +152,6 @@ class FreeSystem:
             if key != "ML":  # a diagonal: small, and the explicit method reads it
                 self.model.drop_assembled(key)
         return self._factors[k]
-
-    def mass_operator(self) -> spla.LinearOperator:
-        """Consistent M_ff as a matrix-free operator on free-DOF vectors (Taichi element
-        products, :meth:`Model.mass_operator`): never assembled (0.8 GB less at
-        1.26 M DOF), for the eigen-solution's M products."""
-        op = self.model.mass_operator()
-
-        def apply(x):  # the columns of a block one at a time
-            cols = np.asarray(x, dtype=float).reshape(self.n, -1).T
-            return np.stack([op.apply(self.expand(c)).ravel()[self.free] for c in cols], axis=1)
-
-        return spla.LinearOperator((self.n, self.n), matvec=apply, matmat=apply, dtype=float)
 
     def free_mask(self) -> np.ndarray:
         """(n_nodes, 6) float: 1 at free DOFs, 0 elsewhere."""
@@ -250,7 +238,7 @@ class FreeSystem:
 
             def compute():
                 with progress.phase(f"{int(k)} lowest modes ({self.n} free DOF)"):
-                    m = self.mass(True) if lumped else self.mass_operator()  # lumped: a diagonal
+                    m = sparse_kernels.for_products(self.mass(lumped))  # on both cores
                     factor = self.factor()
                     self._park_stiffness()  # the eigen-solution reads K's factor only
                     f, v = solvers.lowest_modes(m, int(k), factor)

@@ -14,7 +14,7 @@ import scipy.sparse as sp
 from tivbi import backend, progress
 from tivbi.errors import InputError, SingularModelError
 from tivbi.fem import layouts, line_kernels, shell_kernels, solvers, stress
-from tivbi.fem.assembly import BlockPattern
+from tivbi.fem.assembly import BlockPattern, assemble_elements, assemble_isotropic
 from tivbi.fem.free_system import FreeSystem
 from tivbi.fem.operator import ChunkedStiffness, ElementOperator, dense_products
 from tivbi.fem.supports import DOF_NAMES, check_connected_parts, dof_indices
@@ -245,18 +245,13 @@ class Model:
             self._cache[key] = ml
         return self._cache[key]
 
-    def shell_element_matrices(self, which: str) -> np.ndarray:
-        """Global-frame shell element matrices (ne, 24, 24), built for assembly only."""
-        if which == "K":
-            kloc, geom = self.shell_element_data("K")
-            ke = np.zeros((len(kloc), 24, 24))
-            if len(kloc):
-                shell_kernels.shell_expand(kloc, geom, ke)
-            return ke
-        mq, dens = self.shell_element_data(which)
-        per_dof = np.repeat(dens, 3, axis=1)  # (ne, 6)
-        me = mq[:, :, None, :, None] * (np.eye(6)[None, None, :, None, :] * per_dof[:, None, :, None, None])
-        return me.reshape(len(mq), 24, 24)
+    def shell_stiffness_matrices(self) -> np.ndarray:
+        """Global-frame shell stiffness matrices (ne, 24, 24), built for assembly only."""
+        kloc, geom = self.shell_element_data("K")
+        ke = np.zeros((len(kloc), 24, 24))
+        if len(kloc):
+            shell_kernels.shell_expand(kloc, geom, ke)
+        return ke
 
     def _products(self, which: str):
         """Element sets for ElementOperator: [(connectivity, products)]."""
@@ -305,7 +300,7 @@ class Model:
         """Assembled stiffness K (6n x 6n, N/m), node springs included, supports not applied."""
         if "K" not in self._cache:
             with progress.phase(f"assembling K ({6 * self.n_nodes} DOF)"):
-                mats = [self.shell_element_matrices("K"), self.line_element_matrices("K")]
+                mats = [self.shell_stiffness_matrices(), self.line_element_matrices("K")]
                 self._cache["K"] = self._pattern().assemble(mats, self._springs)
                 # the shells' stiffness coefficients serve the matrix-free K (explicit
                 # method), made again if it is asked for: a run that assembles K keeps
@@ -315,12 +310,19 @@ class Model:
         return self._cache["K"]
 
     def mass(self, lumped: bool = False) -> sp.csr_matrix:
-        """Assembled mass M (6n x 6n, kg and kg m^2), consistent or lumped (diagonal)."""
+        """Assembled mass M (6n x 6n, kg and kg m^2), consistent or lumped (diagonal):
+        no entry couples two DOFs of a node pair other than the lines' (the shells' mass
+        is isotropic per node), so it holds 1/6 of the stiffness's entries."""
         key = "ML" if lumped else "M"
         if key not in self._cache:
             with progress.phase(f"assembling {'lumped ' if lumped else ''}M ({6 * self.n_nodes} DOF)"):
-                mats = [self.shell_element_matrices(key), self.line_element_matrices(key)]
-                self._cache[key] = self._pattern().assemble(mats)
+                mq, dens = self.shell_element_data(key)
+                shells = assemble_isotropic(self.n_nodes, self.shells.connectivity, mq, np.repeat(dens, 3, axis=1))
+                lines = assemble_elements(self.n_nodes, self.line_element_data()[0], self.line_element_matrices(key))
+                m = (shells + lines).tocsr()
+                m.eliminate_zeros()
+                self._cache[key] = m
+                self._cache.pop(("shell", key))  # made again for the matrix-free M if asked for
         return self._cache[key]
 
     def drop_assembled(self, which: str) -> None:
@@ -405,6 +407,9 @@ class Model:
                 self._pattern().node_graph(), used, self._nodes, self._fixed, self._springs, inactive, self._node_tags()
             )
             self._cache["free"] = np.flatnonzero(~(self._fixed | inactive).ravel())
+            # K is assembled: the block pattern (0.06 GiB at 1.26 M DOF) is made again
+            # only if K is assembled again
+            self._cache.pop("pattern")
         return self._cache["free"]
 
     def _node_tags(self) -> np.ndarray:

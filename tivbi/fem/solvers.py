@@ -508,14 +508,16 @@ ARPACK_TOL = 1e-10
 
 #: block size of the default eigen-solver (``method="lanczos"``): a Krylov space from
 #: one vector holds one vector of each eigenspace, so a single-vector Lanczos with full
-#: reorthogonalisation misses the second mode of a double eigenvalue (a square plate's);
-#: blocks of two find pairs (symmetric structures' repeated modes), at about 1.2 x the
-#: solves of a single vector
-LANCZOS_BLOCK = 2
+#: reorthogonalisation misses the second mode of a double eigenvalue (a square
+#: plate's); blocks find up to this many equal modes (symmetric structures' pairs).
+#: Four, as PARDISO solves four right-hand sides in about 2.5 single solves (0.81 s
+#: against 0.32 s at 1.26 M DOF here, see SLOW_NRHS): 20 modes of the paper girder
+#: take 104 right-hand sides in 26 blocks, against 76 in 38 blocks of two
+LANCZOS_BLOCK = 4
 
 #: basis vectors of the default eigen-solver beyond the modes wanted: the basis is the
 #: solver's memory (n (count + this + block) 8 bytes)
-LANCZOS_EXTRA = 16
+LANCZOS_EXTRA = 20
 
 #: rows per block where a basis is combined in place (Ritz vectors; temporary 8 x k x this bytes)
 ROW_BLOCK = 65536
@@ -603,17 +605,24 @@ def block_lanczos(
     stats: dict | None = None,
 ):
     """Lowest ``count`` eigenpairs of K x = lam M x by block Lanczos on T = K^-1 M
-    (self-adjoint in the M inner product), with full M-reorthogonalisation (twice)
-    and thick restarts; ``factor`` = K's factorisation.
+    (self-adjoint in the M inner product), with full M-reorthogonalisation and thick
+    restarts; ``factor`` = K's factorisation.
 
     Each step solves one block of ``block`` right-hand sides (default 8, count / 4
-    above 32 modes) and multiplies M three times (the M-products of the basis are
-    not kept); the basis holds at most ``basis`` + ``block`` vectors (default
-    2 count + 3 block): that is the memory, n (basis + block) 8 bytes, and the
-    eigenvectors are made in its first rows in place. Converged when every wanted
-    Ritz pair has ||T x - theta x||_M <= tol theta: the eigenvalue error is then
-    about tol^2 (frequencies to ~1e-14 at the default 1e-7), the vectors' about
-    tol / (relative gap). The start block is fixed (seeded): deterministic.
+    above 32 modes) and orthogonalises its image in the M inner product by classical
+    Gram-Schmidt: once against the blocks the three-term recurrence couples it to
+    (the previous block and its own; every kept vector after a restart), which
+    removes nearly all of it, then once against the whole basis, a second time only
+    for a column that this pass cancelled to below 1/sqrt 2 of its M-norm (Daniel,
+    Gragg, Kaufman and Stewart's criterion): about two passes over the basis a step
+    instead of four, three M products a step (the basis's are not kept). The basis
+    holds at most ``basis`` + ``block`` vectors (default 2 count + 3 block): that is
+    the memory, n (basis + block) 8 bytes; the updates run in row blocks of
+    ROW_BLOCK (no n x block temporaries) and the eigenvectors are made in the
+    basis's first rows in place. Converged when every wanted Ritz pair has
+    ||T x - theta x||_M <= tol theta: the eigenvalue error is then about tol^2
+    (frequencies to ~1e-14 at the default 1e-7), the vectors' about tol / (relative
+    gap). The start block is fixed (seeded): deterministic.
 
     Returns (lam (count,) ascending, vectors as rows (count, n)), or (None, None)
     after a breakdown (the block lost rank) or ``max_solves`` blocks without
@@ -635,29 +644,38 @@ def block_lanczos(
     if w is None:
         return None, None
     q[:, :p] = w
-    nk, nb = 0, p  # columns whose T image is in h; columns of the basis
+    nk, nb, lo = 0, p, 0  # columns whose T image is in h; of the basis; first one coupled to the newest block
     solve_s = 0.0
-    solves = 0
+    solves = passes = 0
     while solves < max_solves:
         t0 = time.perf_counter()
-        w = np.ascontiguousarray(factor.solve(m_last))  # T q_block = K^-1 (M q_block)
-        t1 = time.perf_counter()
+        b = np.asfortranarray(m_last)  # PARDISO's layout: the solve makes no copy of its own
+        del m_last
+        w = factor.solve(b)  # T q_block = K^-1 (M q_block)
+        del b
+        w = np.ascontiguousarray(w)
+        solve_s += time.perf_counter() - t0
         solves += 1
-        # classical Gram-Schmidt twice against the basis in the M inner product
-        c = q[:, :nb].T @ (m_free @ w)
-        w -= q[:, :nb] @ c
-        c2 = q[:, :nb].T @ (m_free @ w)
-        w -= q[:, :nb] @ c2
-        h[:nb, nk:nb] = c + c2
-        scale = float(np.sqrt(np.max(np.sum((c + c2) ** 2, axis=0))))  # M-norm of T q projected on Q
-        mw = m_free @ w
-        solve_s += t1 - t0
-        w, m_last, r = _m_orthonormal(w, mw, scale)
+        coef = np.zeros((nb, p))
+        coef[lo:] = _project_out(q, lo, nb, w, m_free @ w)
+        for _ in range(2):  # the whole basis; again for the columns it cancelled (DGKS)
+            mw = m_free @ w
+            before = np.einsum("ij,ij->j", w, mw)
+            c = _project_out(q, 0, nb, w, mw)
+            coef += c
+            passes += 1
+            if np.all(before - np.sum(c**2, axis=0) >= 0.5 * before):
+                break
+        del mw
+        h[:nb, nk:nb] = coef
+        scale = float(np.sqrt(np.max(np.sum(coef**2, axis=0))))  # M-norm of T q projected on Q
+        w, m_last, r = _m_orthonormal(w, m_free @ w, scale)
         if w is None:
             return None, None
         q[:, nb : nb + p] = w
+        del w  # (the basis holds it: one n x block array less in the next solve)
         h[nb : nb + p, nk:nb] = r
-        nk, nb = nb, nb + p
+        lo, nk, nb = nk, nb, nb + p
         theta, y = np.linalg.eigh(0.5 * (h[:nk, :nk] + h[:nk, :nk].T))
         theta, y = theta[::-1], y[:, ::-1]  # largest theta = lowest lam first
         if nk >= count:
@@ -668,13 +686,14 @@ def block_lanczos(
                     rhs=solves * p,
                     basis=nb,
                     block=p,
+                    full_passes=passes,
                     max_resid=float(resid.max()),
                     total_s=time.perf_counter() - start,
                     solve_s=solve_s,
                 )
             if np.all(theta[:count] > 0) and np.all(resid <= tol):
                 _combine_in_place(q, nk, y[:, :count])
-                del q, w
+                del q
                 buffer.resize(count * n, refcheck=False)  # the eigenvectors; the rest is freed
                 return 1.0 / theta[:count], buffer.reshape(count, n)
         if nb + p > mmax:  # thick restart: keep the best Ritz vectors and the last block
@@ -685,8 +704,17 @@ def block_lanczos(
             h[:] = 0.0
             h[:keep, :keep] = np.diag(theta[:keep])
             h[keep : keep + p, :keep] = coupling
-            nk, nb = keep, keep + p
+            lo, nk, nb = 0, keep, keep + p  # the last block couples to every kept vector
     return None, None
+
+
+def _project_out(q: np.ndarray, first: int, end: int, w: np.ndarray, mw: np.ndarray) -> np.ndarray:
+    """One classical Gram-Schmidt pass: c = Q^T (M w) for the basis columns
+    q[:, first:end], then w -= Q c in place (row block by row block); returns c."""
+    c = q[:, first:end].T @ mw
+    for r in range(0, w.shape[0], ROW_BLOCK):
+        w[r : r + ROW_BLOCK] -= q[r : r + ROW_BLOCK, first:end] @ c
+    return c
 
 
 def _combine_in_place(q: np.ndarray, ncols: int, y: np.ndarray) -> None:
@@ -699,9 +727,10 @@ def _combine_in_place(q: np.ndarray, ncols: int, y: np.ndarray) -> None:
 
 def _m_orthonormal(w: np.ndarray, mw: np.ndarray, scale: float | None = None):
     """M-orthonormalise the block ``w`` (``mw`` = M w) by Cholesky QR, twice (the
-    second pass on the transformed M w, no new product): (Q, M Q, R) with Q^T M Q = I
-    and w = Q R. (None, None, None) where w has (numerically) lost rank (a pivot
-    of R below 1e-13 of ``scale``, the size of w before its projection, or of R)."""
+    second pass on the transformed M w, no new product), both in place: (Q, M Q, R)
+    with Q^T M Q = I and w = Q R. (None, None, None) where w has (numerically) lost
+    rank (a pivot of R below 1e-13 of ``scale``, the size of w before its
+    projection, or of R)."""
     r_total = np.eye(w.shape[1])
     for it in range(2):
         g = w.T @ mw
@@ -714,6 +743,8 @@ def _m_orthonormal(w: np.ndarray, mw: np.ndarray, scale: float | None = None):
         if it == 0 and d.min() <= 1e-13 * max(scale or 0.0, d.max()):
             return None, None, None
         r_inv = sla.solve_triangular(r, np.eye(len(r)))
-        w, mw = w @ r_inv, mw @ r_inv
+        for x in (w, mw):
+            for b in range(0, x.shape[0], ROW_BLOCK):
+                x[b : b + ROW_BLOCK] = x[b : b + ROW_BLOCK] @ r_inv
         r_total = r @ r_total
     return w, mw, r_total

@@ -1,4 +1,4 @@
-"""A CSR sparse matrix times a vector in Taichi, parallel over rows: SciPy's product
+"""A CSR sparse matrix times a vector or a block of vectors in Taichi, parallel over rows: SciPy's product
 runs on one thread, and in a time loop whose other work is memory bound a second
 core nearly halves it (benchmarks/results/implicit_step.md).
 
@@ -27,9 +27,29 @@ def _csr_matvec(
         y[i] = acc
 
 
+@backend.kernel
+def _csr_matmat(
+    indptr: ti.types.ndarray(dtype=ti.i32, ndim=1),
+    indices: ti.types.ndarray(dtype=ti.i32, ndim=1),
+    data: ti.types.ndarray(dtype=ti.f64, ndim=1),
+    x: ti.types.ndarray(dtype=ti.f64, ndim=2),
+    y: ti.types.ndarray(dtype=ti.f64, ndim=2),
+):
+    for i in range(y.shape[0]):
+        for c in range(x.shape[1]):  # the row's entries stay in cache for its columns
+            acc = 0.0
+            for k in range(indptr[i], indptr[i + 1]):
+                acc += data[k] * x[indices[k], c]
+            y[i, c] = acc
+
+
 class ParallelCSR:
-    """``a @ x`` for vectors x (n,) by the Taichi kernel above; the matrix's arrays are
-    kept (int32 row pointers and column indices: below 2^31 entries, f64 values)."""
+    """``a @ x`` for vectors x (n,) and blocks x (n, k) by the Taichi kernels above;
+    the matrix's arrays are kept (int32 row pointers and column indices: below 2^31
+    entries, f64 values). ``matvec`` and ``dtype`` make it a SciPy operator too
+    (``scipy.sparse.linalg.aslinearoperator``)."""
+
+    dtype = np.dtype(np.float64)
 
     def __init__(self, a: sp.spmatrix):
         backend.ensure()
@@ -43,11 +63,19 @@ class ParallelCSR:
 
     def __matmul__(self, x: np.ndarray) -> np.ndarray:
         x = np.ascontiguousarray(x, dtype=np.float64)
-        if x.shape != (self.shape[1],):
+        if x.shape[:1] != (self.shape[1],) or x.ndim > 2:
             raise ValueError(f"ParallelCSR: vector shape {x.shape} does not match the matrix {self.shape}")
-        y = np.empty(self.shape[0])
-        _csr_matvec(self._indptr, self._indices, self._data, x, y)
+        y = np.empty((self.shape[0],) + x.shape[1:])
+        if x.ndim == 1:
+            _csr_matvec(self._indptr, self._indices, self._data, x, y)
+        elif x.shape[1]:
+            _csr_matmat(self._indptr, self._indices, self._data, x, y)
         return y
+
+    def matvec(self, x: np.ndarray) -> np.ndarray:
+        """a @ x for x (n,) or (n, 1), as SciPy's operators take it."""
+        x = np.asarray(x)
+        return (self @ x.ravel()).reshape(self.shape[0], *x.shape[1:])
 
 
 #: entries from which :func:`for_products` takes the Taichi kernel: below, SciPy's
