@@ -20,7 +20,9 @@ from pathlib import Path
 
 import numpy as np
 
+from tivbi.io.plots import plot_paper_figures
 from tivbi.presets import case
+from tivbi.response import design_code_table
 from tivbi.study import load_study, run_study
 
 HERE = Path(__file__).parent
@@ -92,7 +94,9 @@ def run(name, out, executor, workers, samples):
     path = run_study(load_study(name, samples=samples), out, executor=executor, workers=workers)
     wall = time.perf_counter() - t
     with open(path) as f:
-        return list(csv.DictReader(f)), wall, path.read_bytes()
+        rows = list(csv.DictReader(f))
+    plot_paper_figures(rows, Path(out) / "figures", code_rows=design_code_table())  # as `tivbi study` does
+    return rows, wall, path.read_bytes()
 
 
 def fresh(folder: Path) -> Path:
