@@ -78,7 +78,8 @@ def test_backends_agree_on_10_lowest_frequencies_to_1e8_and_vectors_to_1e6(syste
 def test_lanczos_block_and_arpack_modes_match_arpack_at_machine_precision_to_1e10(systems):
     """The three eigen-solvers of lowest_modes (default thick-restart Lanczos, blocks
     of 8, ARPACK at tol 1e-10) against ARPACK at tol 0: frequencies to 1e-10, vectors
-    to 1e-6 of their largest entry; each deterministic (bit-identical when repeated)."""
+    to 1e-6 of their largest entry, M-orthonormal to 1e-12; each deterministic
+    (bit-identical when repeated)."""
     system = systems[solvers.backend_names()[0]]
     m = system.mass()
     lam_a, vec_a = solvers.arpack_modes(m, 12, system.factor())  # tol 0: machine precision
@@ -87,8 +88,26 @@ def test_lanczos_block_and_arpack_modes_match_arpack_at_machine_precision_to_1e1
         f, v = solvers.lowest_modes(m, 12, system.factor(), method=method)
         assert np.max(np.abs(f / f_a - 1)) < 1e-10, method
         assert np.max(np.abs(v - v_a)) < 1e-6 * np.max(np.abs(v_a)), method
+        assert np.max(np.abs(v @ (m @ v.T) - np.eye(12))) < 1e-12, method
         f2, v2 = solvers.lowest_modes(m, 12, system.factor(), method=method)
         assert np.array_equal(f, f2) and np.array_equal(v, v2), method
+
+
+def test_lanczos_second_gram_schmidt_pass_when_forced_changes_frequencies_by_under_1e12(systems, monkeypatch):
+    """The whole-basis Gram-Schmidt pass is repeated only for a column it cancelled
+    (DGKS); forced for every step (DGKS_KEPT above 1), it doubles those passes and
+    moves the 12 frequencies by less than 1e-12 and the vectors by less than 1e-8."""
+    system = systems[solvers.backend_names()[0]]
+    m = system.mass()
+    stats, forced = {}, {}
+    lam, v = solvers.block_lanczos(m, 12, system.factor(), block=4, basis=28, stats=stats)
+    monkeypatch.setattr(solvers, "DGKS_KEPT", 2.0)
+    lam2, v2 = solvers.block_lanczos(m, 12, system.factor(), block=4, basis=28, stats=forced)
+    assert stats["full_passes"] == stats["solves"] and forced["full_passes"] == 2 * forced["solves"]
+    assert np.max(np.abs(lam2 / lam - 1)) < 1e-12
+    f, v = solvers._normalised(lam, v, m)
+    f2, v2 = solvers._normalised(lam2, v2, m)
+    assert np.max(np.abs(v2 - v)) < 1e-8 * np.max(np.abs(v))
 
 
 def test_backends_agree_on_flexibility_of_50_deck_dofs_to_1e10(girder, systems):

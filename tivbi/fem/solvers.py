@@ -519,6 +519,11 @@ LANCZOS_BLOCK = 4
 #: solver's memory (n (count + this + block) 8 bytes)
 LANCZOS_EXTRA = 20
 
+#: the share of a column's squared M-norm that one Gram-Schmidt pass against the whole
+#: basis must leave for block_lanczos not to repeat it (Daniel, Gragg, Kaufman and
+#: Stewart 1976: 1/sqrt 2 of the norm)
+DGKS_KEPT = 0.5
+
 #: rows per block where a basis is combined in place (Ritz vectors; temporary 8 x k x this bytes)
 ROW_BLOCK = 65536
 
@@ -664,7 +669,7 @@ def block_lanczos(
             c = _project_out(q, 0, nb, w, mw)
             coef += c
             passes += 1
-            if np.all(before - np.sum(c**2, axis=0) >= 0.5 * before):
+            if np.all(before - np.sum(c**2, axis=0) >= DGKS_KEPT * before):
                 break
         del mw
         h[:nb, nk:nb] = coef
