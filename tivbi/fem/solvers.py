@@ -512,7 +512,7 @@ ARPACK_TOL = 1e-10
 #: plate's); blocks find up to this many equal modes (symmetric structures' pairs).
 #: Four, as PARDISO solves four right-hand sides in about 2.5 single solves (0.81 s
 #: against 0.32 s at 1.26 M DOF here, see SLOW_NRHS): 20 modes of the paper girder
-#: take 104 right-hand sides in 26 blocks, against 76 in 38 blocks of two
+#: take 100 right-hand sides in 25 blocks, against 76 in 38 blocks of two
 LANCZOS_BLOCK = 4
 
 #: basis vectors of the default eigen-solver beyond the modes wanted: the basis is the
@@ -611,7 +611,8 @@ def block_lanczos(
 ):
     """Lowest ``count`` eigenpairs of K x = lam M x by block Lanczos on T = K^-1 M
     (self-adjoint in the M inner product), with full M-reorthogonalisation and thick
-    restarts; ``factor`` = K's factorisation.
+    restarts (keeping the best count + 2 block Ritz vectors, at most half-way
+    between count and the basis); ``factor`` = K's factorisation.
 
     Each step solves one block of ``block`` right-hand sides (default 8, count / 4
     above 32 modes) and orthogonalises its image in the M inner product by classical
@@ -702,7 +703,8 @@ def block_lanczos(
                 buffer.resize(count * n, refcheck=False)  # the eigenvectors; the rest is freed
                 return 1.0 / theta[:count], buffer.reshape(count, n)
         if nb + p > mmax:  # thick restart: keep the best Ritz vectors and the last block
-            keep = min(nk - p, count + p)
+            # two blocks of spare Ritz vectors (25 blocks, not 26 with one, at 1.26 M DOF)
+            keep = min(nk - p, count + 2 * p, (nk + count) // 2)
             _combine_in_place(q, nk, y[:, :keep])
             q[:, keep : keep + p] = q[:, nk:nb]
             coupling = h[nk:nb, :nk] @ y[:, :keep]
@@ -732,24 +734,27 @@ def _combine_in_place(q: np.ndarray, ncols: int, y: np.ndarray) -> None:
 
 def _m_orthonormal(w: np.ndarray, mw: np.ndarray, scale: float | None = None):
     """M-orthonormalise the block ``w`` (``mw`` = M w) by Cholesky QR, twice (the
-    second pass on the transformed M w, no new product), both in place: (Q, M Q, R)
-    with Q^T M Q = I and w = Q R. (None, None, None) where w has (numerically) lost
-    rank (a pivot of R below 1e-13 of ``scale``, the size of w before its
-    projection, or of R)."""
+    second pass on the transformed M w, no new product), both in place and in row
+    blocks (the second Gram matrix summed while the first transform is applied: three
+    sweeps over w and M w): (Q, M Q, R) with Q^T M Q = I and w = Q R. (None, None,
+    None) where w has (numerically) lost rank (a pivot of R below 1e-13 of ``scale``,
+    the size of w before its projection, or of R)."""
+    g = w.T @ mw
     r_total = np.eye(w.shape[1])
     for it in range(2):
-        g = w.T @ mw
-        g = 0.5 * (g + g.T)
         try:
-            r = np.linalg.cholesky(g).T
+            r = np.linalg.cholesky(0.5 * (g + g.T)).T
         except np.linalg.LinAlgError:
             return None, None, None
         d = np.abs(np.diag(r))
         if it == 0 and d.min() <= 1e-13 * max(scale or 0.0, d.max()):
             return None, None, None
         r_inv = sla.solve_triangular(r, np.eye(len(r)))
-        for x in (w, mw):
-            for b in range(0, x.shape[0], ROW_BLOCK):
-                x[b : b + ROW_BLOCK] = x[b : b + ROW_BLOCK] @ r_inv
+        g = np.zeros_like(g)
+        for b in range(0, w.shape[0], ROW_BLOCK):
+            wb = w[b : b + ROW_BLOCK] = w[b : b + ROW_BLOCK] @ r_inv
+            mwb = mw[b : b + ROW_BLOCK] = mw[b : b + ROW_BLOCK] @ r_inv
+            if it == 0:
+                g += wb.T @ mwb
         r_total = r @ r_total
     return w, mw, r_total
