@@ -104,6 +104,16 @@ def _stress_peaks(result):
     return {m.case.name: np.abs(result.stresses[:, j]).max() for j, m in enumerate(result.monitors)}
 
 
+def test_default_case_modal_vs_implicit_peak_midspan_deflection_within_1pct(default_runs):
+    """The default case (modal with the static correction against the full-order
+    implicit method): mid-span dynamic and static peaks agree within 1 %."""
+    modal, implicit = default_runs["modal"], default_runs["implicit"]
+    assert modal.midspan_deflection_m.max() == pytest.approx(implicit.midspan_deflection_m.max(), rel=0.01)
+    assert modal.static_midspan_deflection_m.max() == pytest.approx(
+        implicit.static_midspan_deflection_m.max(), rel=0.01
+    )
+
+
 def test_stress_peaks_of_every_monitoring_point_modal_vs_implicit_within_2pct(default_runs):
     modal, implicit = (_stress_peaks(default_runs[m]) for m in ("modal", "implicit"))
     assert len(modal) == 5 and modal.keys() == implicit.keys()

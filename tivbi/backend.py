@@ -65,6 +65,9 @@ def kernel(fn):
             gc.collect()
         return out
 
+    # Taichi's compiled-kernel handle, which operator.prepared_launch reads to launch
+    # without per-call argument conversion (without it, that falls back to plain calls)
+    launch._primal = compiled._primal
     return launch
 
 
