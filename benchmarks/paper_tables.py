@@ -22,8 +22,8 @@ import numpy as np
 
 from tivbi.io.plots import plot_paper_figures
 from tivbi.presets import case
-from tivbi.response import design_code_table
 from tivbi.study import load_study, run_study
+from tivbi.study.codes import code_rows, read_bases
 
 HERE = Path(__file__).parent
 RESULTS = HERE / "results"
@@ -95,7 +95,8 @@ def run(name, out, executor, workers, samples):
     wall = time.perf_counter() - t
     with open(path) as f:
         rows = list(csv.DictReader(f))
-    plot_paper_figures(rows, Path(out) / "figures", code_rows=design_code_table())  # as `tivbi study` does
+    codes, basis = code_rows(read_bases(out))  # the study's own bridges, as `tivbi study` does
+    plot_paper_figures(rows, Path(out) / "figures", code_rows=codes, code_basis=basis)
     return rows, wall, path.read_bytes()
 
 

@@ -32,6 +32,7 @@ Beam model: simply supported Euler-Bernoulli beam, modes ``sin(n pi x / L)``,
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cache
 
 import numpy as np
 from scipy.integrate import solve_ivp
@@ -407,6 +408,13 @@ def halfcar_on_beam(
         "event_times_s": events,
         "static_wheel_loads_n": sys_.Ft0.copy(),
     }
+
+
+@cache
+def table1_halfcar(speed_kmh, n_modes=16):
+    """:func:`halfcar_on_beam` of the Table 1 half car with the default tolerances, solved once per
+    process (2 to 6 s each) for the tests that compare with it; callers only read the arrays."""
+    return halfcar_on_beam(speed_kmh, n_modes=n_modes)
 
 
 def halfcar_on_beam_with_free_vibration(speed_kmh, free_vibration_s=2.0, **kwargs):

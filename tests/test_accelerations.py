@@ -43,6 +43,7 @@ def test_midspan_acceleration_of_a_moving_force_matches_fryba_three_mode_series_
     assert np.abs(ours - ref_a).max() <= 0.02 * np.abs(ref_a).max()
 
 
+@pytest.mark.slow  # the explicit run: about 10 s
 def test_vehicle_heave_acceleration_agrees_between_modal_implicit_and_explicit_within_1pc():
     c = case("validation-halfcar", fields={"bridge.element_m": 2.0})
     runs = {m: simulate_case(c, m) for m in ("modal", "implicit", "explicit")}

@@ -110,6 +110,17 @@ def test_design_code_table_for_the_paper_bridge_matches_hand_values():
         assert code and clause and 0.0 <= value <= 1.0
 
 
+def test_en_1991_2_rows_only_for_a_30m_span_the_papers_reading_is_never_claimed_for_another_bridge(capsys):
+    en = [r.code for r in design_code_table(30.0, 3.0, 3) if r.code.startswith("EN 1991-2")]
+    assert en == ["EN 1991-2, shear (paper, 30 m)", "EN 1991-2, moment (paper, 30 m)"]  # any bridge of 30 m
+    for span_m in (20.0, 29.0, 32.0, 60.0):
+        rows = design_code_table(span_m, 4.84, 2)
+        assert [r.code for r in rows] == [r.code for r in design_code_table()][:7], span_m
+    assert main(["codes", "--span-m", "32"]) == 0
+    out = capsys.readouterr().out
+    assert "EN 1991-2: the paper's 0.2 shear / 0.4 moment are its reading for a 30 m span; not shown" in out
+
+
 @pytest.mark.parametrize(
     "call,message",
     [

@@ -320,6 +320,7 @@ def _window(g, stable, t_end, **kw):
     return t, explicit.integrate(bridge, contact)
 
 
+@pytest.mark.slow  # 7-10 s each on the default mesh
 def test_selective_mass_scaling_keeps_rigid_translation_mass_and_the_lowest_20_frequencies_within_0p5pct(girder):
     import scipy.sparse.linalg as spla
 
@@ -343,6 +344,7 @@ def test_selective_mass_scaling_keeps_rigid_translation_mass_and_the_lowest_20_f
     assert gain > 1.2
 
 
+@pytest.mark.slow  # 7-10 s each on the default mesh
 def test_selective_mass_scaling_run_is_stable_at_its_step_and_within_1pct_of_the_lumped_deck_history(girder):
     scaling = explicit.MassScaling(beta=1.0, parts=("web",))
     stable_s = explicit.stable_step_s(girder["system"], 1.0, scaling)
@@ -353,6 +355,7 @@ def test_selective_mass_scaling_run_is_stable_at_its_step_and_within_1pct_of_the
         assert np.abs(w - lumped.deck_m[:, o]).max() < 0.01 * np.abs(lumped.deck_m[:, o]).max()
 
 
+@pytest.mark.slow  # 7-10 s each on the default mesh
 def test_float32_coefficients_keep_the_coupled_deck_history_within_0p1pct_of_f64(girder):
     _, f64 = _window(girder, girder["stable"], 0.05)
     _, f32 = _window(girder, girder["stable"], 0.05, precision="f32")

@@ -245,7 +245,7 @@ def test_mesh_file_problems_name_the_field_and_file(tmp_path, capsys, content, e
         path.write_bytes(content)
     assert (
         main(
-            RUN
+            ["run", "--preset", "validation-halfcar"]  # no beam field (element_m): it does not apply to a mesh
             + [
                 "--set",
                 'bridge.kind="mesh"',

@@ -33,7 +33,10 @@ cutoff_hz = {cutoff}
 
 def study_file(folder, samples=1, cutoff=2.0, grid='"vehicles.speed_kmh" = [40.0, 80.0]', name="tiny.toml"):
     path = folder / name
-    path.write_text(STUDY.format(samples=samples, cutoff=cutoff, grid=grid))
+    text = STUDY.format(samples=samples, cutoff=cutoff, grid=grid)
+    if "profile_csv" in grid:  # a grade does not apply to a measured profile (refused)
+        text = text.replace('"roughness.grade" = "B"\n', "")
+    path.write_text(text)
     return path
 
 
@@ -224,7 +227,7 @@ def test_a_failing_run_keeps_the_finished_ones_and_names_the_failed_run(tmp_path
     short = tmp_path / "short.csv"
     x = np.linspace(0.0, 3.0, 31)
     np.savetxt(short, np.c_[x, 0 * x, 0 * x], delimiter=",")
-    grid = f'"roughness.profile_csv" = ["{good}", "{short}"]'
+    grid = f'"roughness.profile_csv" = ["{good}", "{short}"]\n"roughness.grade" = ["none"]'  # no random road
     path = study_file(tmp_path, grid=grid)
     out = tmp_path / "out"
     argv = ["study", str(path), "--out", str(out)] + (["--workers", "2"] if executor == "processes" else [])

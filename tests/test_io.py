@@ -12,6 +12,7 @@ import matplotlib.image
 import meshio
 import numpy as np
 import pytest
+from matplotlib.backends.backend_agg import FigureCanvasAgg
 
 from tivbi.fem import Model, ShellSection, TrussSection
 from tivbi.io import plots
@@ -61,26 +62,29 @@ def test_series_of_a_beam_run_reads_back_with_meshio(run, tmp_path):
     for k, (t, u) in enumerate(r.snapshots):
         bridge = meshio.read(pvd.parent / sets[2 * k][2])
         assert [(c.type, len(c.data)) for c in bridge.cells] == [("line", len(model.beams))]
-        assert bridge.point_data["displacement_m"].shape == (model.n_nodes, 3)
-        assert bridge.point_data["rotation_rad"].shape == (model.n_nodes, 3)
-        assert bridge.point_data["uz_m"].shape == (model.n_nodes,)
-        np.testing.assert_allclose(bridge.point_data["uz_m"], u[:, 2])
-        np.testing.assert_allclose(bridge.points, model.nodes + u[:, :3])  # scale 1: true deformed shape
+        assert set(bridge.point_data) == {"displacement_m"}
+        peak = np.abs(u[:, :3]).max()
+        np.testing.assert_allclose(bridge.point_data["displacement_m"], u[:, :3], rtol=0, atol=1e-6 * peak)  # float32
+        np.testing.assert_allclose(bridge.points, model.nodes, rtol=0, atol=1e-5)  # undeformed, whatever the scale
         assert set(bridge.cell_data["part"][0].tolist()) == {5}  # PARTS has 5 names; "deck" comes next
         wheels = meshio.read(pvd.parent / sets[2 * k + 1][2])
         step = int(np.argmin(np.abs(r.t_s - t)))
         assert [(c.type, len(c.data)) for c in wheels.cells] == [("vertex", 2)]
-        np.testing.assert_allclose(wheels.point_data["contact_force_n"], r.contact_forces_n[step])
+        np.testing.assert_allclose(wheels.point_data["contact_force_n"], r.contact_forces_n[step], rtol=1e-6)
         assert wheels.point_data["wheel"].tolist() == [0, 1]
         np.testing.assert_allclose(wheels.points[:, 0], r.wheel_x_m[step])
-        # on the beam deck (z = 0) a wheel sits on the deflected deck: near the nodes' linear interpolation
+        # on the beam deck (z = 0) a wheel sits on the undeformed deck, its displacement the deck's under
+        # it: near the nodes' linear interpolation, zero on the approach
         x = r.wheel_x_m[step]
         on = (x > 0) & (x < 32.0)
+        assert np.all(wheels.points[:, 2] == 0.0)
         deck_uz = np.interp(x[on], model.nodes[:, 0], u[:, 2])
-        np.testing.assert_allclose(wheels.points[on, 2], deck_uz, atol=0.02 * np.abs(u[:, 2]).max())
-        assert np.all(wheels.points[~on, 2] == 0.0)
+        shift = wheels.point_data["displacement_m"]
+        np.testing.assert_allclose(shift[on, 2], deck_uz, atol=0.02 * np.abs(u[:, 2]).max())
+        assert np.all(shift[~on] == 0.0) and np.all(shift[:, :2] == 0.0)
     side = json.loads((pvd.parent / "halfcar.pvd.json").read_text())
     assert side["part_codes"]["5"] == "deck" and side["scale"] == 1.0
+    assert side["wheel_names"] == ["axle 1", "axle 2"]  # the half-car's wheels, by axle
     assert "5 = deck" in pvd.read_text()
 
 
@@ -113,7 +117,8 @@ def test_series_of_a_shell_deck_has_quads_lines_part_codes_and_wheel_heights(tmp
     assert bridge.cell_data["part"][0].tolist() == [0] * 6  # top
     assert bridge.cell_data["part"][1].tolist() == [5]  # first tag beyond PARTS
     wheels = meshio.read(tmp_path / sets[3][2])  # snapshot 2 = step 2: one wheel off the deck (x = 4)
-    np.testing.assert_allclose(wheels.points, [[1.5, -0.5, 0.5 - 0.02], [4.0, 0.5, 0.5]])
+    np.testing.assert_allclose(wheels.points, [[1.5, -0.5, 0.5], [4.0, 0.5, 0.5]])
+    np.testing.assert_allclose(wheels.point_data["displacement_m"], [[0.0, 0.0, -0.02], [0.0, 0.0, 0.0]], atol=1e-9)
     np.testing.assert_allclose(wheels.point_data["contact_force_n"], [1.2e4, 2.2e4])
     assert json.loads((tmp_path / "bridge.pvd.json").read_text())["part_codes"]["5"] == "strand"
 
@@ -161,7 +166,7 @@ def test_automatic_scale_draws_the_peak_displacement_at_3_percent_of_the_model(r
     scale = json.loads((tmp_path / "bridge.pvd.json").read_text())["scale"]
     peak = max(np.linalg.norm(u[:, :3], axis=1).max() for _, u in r.snapshots)
     assert scale * peak == pytest.approx(0.03 * 32.0)
-    assert f"x {scale:.6g}" in pvd.read_text()
+    assert f"scale factor {scale:.6g}" in pvd.read_text()
 
 
 # ---- figures ------------------------------------------------------------------------------------------
@@ -270,3 +275,127 @@ def test_paper_figures_makes_what_the_rows_support(tmp_path):
     for p in six + seven:
         check_png(p)
     assert plots.plot_paper_figures(summary_rows(**{"vehicles.speed_kmh": [60]}), tmp_path / "one") == []
+
+
+# ---- run figures: titles, legends, wheel names, stress histories (issue 19) --------------------------------
+
+
+@pytest.fixture
+def saved_figures(monkeypatch):
+    """The matplotlib figures tivbi.io.plots saves, as saved."""
+    figures = []
+    save = plots._save
+
+    def keep(fig, path):
+        figures.append(fig)
+        return save(fig, path)
+
+    monkeypatch.setattr(plots, "_save", keep)
+    return figures
+
+
+def test_run_figure_titles_lie_inside_the_figure_and_legends_outside_the_plot_area(run, tmp_path, saved_figures):
+    r, _ = run
+    long_name = dataclasses.replace(r, case=r.case.replace({"name": "my-first-own-case-with-a-rather-long-name"}))
+    mu = impact_factor(long_name)
+    plots.plot_history(long_name, tmp_path / "history.png", impact=mu)
+    plots.plot_filter(mu, tmp_path / "filter.png")
+    plots.plot_contact_forces(long_name, tmp_path / "forces.png")
+    plots.plot_stresses(with_monitors(long_name), tmp_path / "stresses.png")
+    assert len(saved_figures) == 4
+    for fig in saved_figures:
+        canvas = fig.canvas if hasattr(fig.canvas, "get_renderer") else FigureCanvasAgg(fig)
+        fig.draw_without_rendering()  # the layout as saved
+        renderer = canvas.get_renderer()
+        titles = [t for t in fig.texts] + [ax.title for ax in fig.axes]
+        for text in titles:
+            box = text.get_window_extent(renderer)
+            assert box.x0 >= 0.0 and box.x1 <= fig.bbox.width, text.get_text()  # old: cut at both edges
+        legends = list(fig.legends) + [ax.get_legend() for ax in fig.axes if ax.get_legend() is not None]
+        assert legends
+        for legend in legends:
+            box = legend.get_window_extent(renderer)
+            assert not any(box.overlaps(ax.bbox) for ax in fig.axes), legend.get_texts()[0].get_text()
+    assert "my-first-own-case-with-a-rather-long-name" in saved_figures[0].axes[0].title.get_text()
+
+
+def test_wheels_are_named_by_axle_and_side():
+    from tivbi.io.wheels import axle_wheel_names, wheel_names
+    from tivbi.vehicles import load_vehicle
+
+    truck = load_vehicle("truck-3d-table4")
+    names = axle_wheel_names(truck)
+    assert names == ["axle 1 left", "axle 1 right", "axle 2 left", "axle 2 right"]
+    assert all((truck.wheel_y_m[i] > 0) == ("left" in n) for i, n in enumerate(names))  # driver's left: +y
+    two = SimpleNamespace(
+        vehicles=[SimpleNamespace(vehicle="truck-3d-table4"), SimpleNamespace(vehicle="half-car-table1")]
+    )
+    assert wheel_names(two) == [f"vehicle 0 (truck-3d-table4), {n}" for n in names] + [
+        "vehicle 1 (half-car-table1), axle 1",
+        "vehicle 1 (half-car-table1), axle 2",
+    ]
+
+
+def test_contact_force_legend_names_the_wheels_by_axle(run, tmp_path, saved_figures):
+    r, _ = run
+    plots.plot_contact_forces(r, tmp_path / "forces.png")
+    labels = [t.get_text() for t in saved_figures[0].legends[0].get_texts()]
+    assert labels[:2] == ["axle 1 (y = +0.00 m)", "axle 2 (y = +0.00 m)"]  # the half-car: one wheel per axle
+
+
+def with_monitors(r):
+    """The half-car run with two monitoring points of known histories: a stress (Pa) and a force (N)."""
+    from tivbi.case import StressCase
+    from tivbi.vbi.monitors import Monitor
+
+    monitors = (
+        Monitor(StressCase(name="deck_sxx", x_m=16.0, component="sxx", surface="bottom"), "shell", 3, (16, 0, 0), None),
+        Monitor(StressCase(name="strand_n", x_m=8.0, component="N"), "truss", 0, (8, 0, -1), None),
+    )
+    t = np.asarray(r.t_s)
+    dynamic = np.c_[2e6 * np.sin(t), 3e3 * np.cos(t)]
+    return dataclasses.replace(r, monitors=monitors, stresses=dynamic, static_stresses=0.9 * dynamic)
+
+
+def test_stress_plot_has_a_panel_per_monitor_dynamic_and_static_in_mpa_and_kn(run, tmp_path, saved_figures):
+    r, _ = run
+    rm = with_monitors(r)
+    check_png(plots.plot_stresses(rm, tmp_path / "stresses.png"))
+    axes = [ax for ax in saved_figures[0].axes if ax.get_visible()]
+    assert len(axes) == 2
+    for ax, name, unit, factor, j in ((axes[0], "deck_sxx", "MPa", 1e-6, 0), (axes[1], "strand_n", "kN", 1e-3, 1)):
+        assert name in ax.title.get_text() and f"({unit})" in ax.get_ylabel()
+        dynamic, static = ax.get_lines()[:2]
+        np.testing.assert_allclose(dynamic.get_ydata(), factor * rm.stresses[:, j], rtol=1e-12)
+        np.testing.assert_allclose(static.get_ydata(), factor * rm.static_stresses[:, j], rtol=1e-12)
+    with pytest.raises(ValueError, match="output.stresses"):
+        plots.plot_stresses(r, tmp_path / "none.png")
+
+
+def test_run_folder_has_the_stress_plot_and_the_frames_asked_for(run, tmp_path):
+    from tivbi.pipeline import summarise, write_run_folder
+
+    r, _ = run
+    rm = with_monitors(r)
+    assert len(r.snapshots) > 3
+    files = write_run_folder(rm, summarise(rm), tmp_path / "out", frames=3)
+    assert tmp_path / "out" / "stresses.png" in files
+    side = json.loads((tmp_path / "out" / "vtk" / "bridge.pvd.json").read_text())
+    assert side["times_s"] == pytest.approx([t for t, _ in r.snapshots[-3:]])  # the last three, evenly spaced
+    assert len(list((tmp_path / "out" / "vtk").glob("bridge_0*.vtu"))) == 3
+
+
+def test_cli_frames_n_writes_n_frames(tmp_path):
+    from tivbi.cli import main
+
+    out = tmp_path / "run"
+    # 728 steps: a snapshot every 728 // 35 = 20 steps gives 36; the first is dropped
+    argv = ["run", "--preset", "validation-halfcar", "--set", "bridge.element_m=1.0", "--frames", "35"]
+    assert main(argv + ["--out", str(out)]) == 0
+    side = json.loads((out / "vtk" / "bridge.pvd.json").read_text())
+    assert len(side["files"]) == 35 and len(list((out / "vtk").glob("bridge_wheels_*.vtu"))) == 35
+    summary = json.loads((out / "summary.json").read_text())
+    dt, n_steps = summary["dt_s"], summary["n_steps"]
+    assert n_steps == 728
+    np.testing.assert_allclose(np.diff(side["times_s"]), 20 * dt, rtol=1e-9)  # evenly spaced, 20 steps apart
+    assert n_steps * dt - side["times_s"][-1] < 20 * dt  # the last within one interval of the run's end

@@ -8,18 +8,7 @@ from tivbi.case import Case, StressCase
 from tivbi.cli import main
 from tivbi.errors import InputError
 from tivbi.fem.stress import von_mises
-from tivbi.presets import bridge
 from tivbi.vbi.monitors import monitor_rows, monitor_values
-
-
-@pytest.fixture(scope="module")
-def girder_and_u():
-    m = bridge("paper", h=1.0)
-    f = np.zeros((m.n_nodes, 6))
-    top = np.flatnonzero(np.isclose(m.nodes[:, 2], 0.0) & (np.abs(m.nodes[:, 0] - 12.0) < 0.6))
-    f[top, 2] = -2.0e5 / len(top)
-    return m, m.solve_static(f)
-
 
 SPECS = (
     StressCase(name="sxx", x_m=15.0, y_m=0.0, part="bottom", surface="bottom", component="sxx"),
@@ -29,8 +18,8 @@ SPECS = (
 )
 
 
-def test_monitor_rows_equal_the_models_stress_recovery_to_1e_12(girder_and_u):
-    m, u = girder_and_u
+def test_monitor_rows_equal_the_models_stress_recovery_to_1e_12(girder_under_load):
+    m, u = girder_under_load
     monitors, rows = monitor_rows(m, SPECS)
     values = monitor_values(monitors, rows.evaluate(u))
     sxx, vm, tau, n = monitors
@@ -46,8 +35,8 @@ def test_monitor_rows_equal_the_models_stress_recovery_to_1e_12(girder_and_u):
     assert n.kind == "truss" and values[3] == pytest.approx(m.truss_forces(u)[n.element], rel=1e-12)
 
 
-def test_a_point_off_the_structure_is_an_error_naming_it_and_the_distance(girder_and_u):
-    m, _ = girder_and_u
+def test_a_point_off_the_structure_is_an_error_naming_it_and_the_distance(girder_under_load):
+    m, _ = girder_under_load
     with pytest.raises(InputError, match=r"output.stresses\[0\] \(far\).* m from the nearest shell of part bottom"):
         monitor_rows(m, [StressCase(name="far", x_m=60.0, y_m=0.0, part="bottom")])
     with pytest.raises(InputError, match=r"part = 'deck-plate'.*accepted: bottom, diaphragm, top, web"):

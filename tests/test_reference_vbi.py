@@ -10,7 +10,6 @@ and energy.  Numbers found: docs/reference_vbi.md.
 from __future__ import annotations
 
 import dataclasses
-from functools import cache
 
 import numpy as np
 import pytest
@@ -23,11 +22,6 @@ BEAM = dict(L_m=32.0, EI_nm2=3.5e10, m_kgpm=5.41e3)  # Table 1 beam
 
 def _speed_for_alpha(alpha, L_m, EI_nm2, m_kgpm):
     return alpha * 2.0 * ref.first_frequency_hz(L_m, EI_nm2, m_kgpm) * L_m
-
-
-@cache
-def _halfcar(speed_kmh, n_modes):
-    return ref.halfcar_on_beam(speed_kmh, n_modes=n_modes)
 
 
 # ---------------------------------------------------------------------------
@@ -103,7 +97,7 @@ def test_fryba_amplification_depends_only_on_alpha_within_1e_9():
         assert abs(d[0] - d[1]) < 1e-9
 
 
-@pytest.mark.parametrize("alpha", [0.1, 0.2, 0.5, 1.0])
+@pytest.mark.parametrize("alpha", [pytest.param(0.1, marks=pytest.mark.slow), 0.2, 0.5, 1.0])  # 0.1: the longest
 def test_fryba_series_matches_direct_integration_within_0p1pct(alpha):
     """Closed form vs solve_ivp (DOP853, rtol 1e-12) of the same modal equations
     q_n'' + omega_n^2 q_n = (2P / mL) sin(Omega_n t) on the span, free after:
@@ -171,8 +165,8 @@ def test_halfcar_modal_convergence_n_vs_2n_within_0p05pct(speed_kmh):
     """n = 8 vs n = 16 modes: max |w_mid(8) - w_mid(16)| / peak < 0.05 % (observed
     0.016 % at both speeds); the default n_modes = 16 is converged ten times better
     (16 vs 32: 0.0017 %, docs/reference_vbi.md)."""
-    w8 = _halfcar(speed_kmh, 8)["midspan_deflection_m"]
-    w16 = _halfcar(speed_kmh, 16)["midspan_deflection_m"]
+    w8 = ref.table1_halfcar(speed_kmh, 8)["midspan_deflection_m"]
+    w16 = ref.table1_halfcar(speed_kmh, 16)["midspan_deflection_m"]
     assert np.max(np.abs(w8 - w16)) < 5e-4 * w16.max()
 
 
@@ -180,7 +174,7 @@ def test_halfcar_modal_convergence_n_vs_2n_within_0p05pct(speed_kmh):
 def test_halfcar_peak_midspan_recorded_value_within_1e_4(speed_kmh, peak_mm):
     """Peak mid-span deflection (16 modes, 1 ms output) vs the recorded value,
     relative 1e-4 (guards the reference against accidental change)."""
-    peak = _halfcar(speed_kmh, 16)["midspan_deflection_m"].max()
+    peak = ref.table1_halfcar(speed_kmh, 16)["midspan_deflection_m"].max()
     assert abs(peak / (peak_mm * 1e-3) - 1.0) < 1e-4
 
 
@@ -198,7 +192,7 @@ def test_halfcar_static_wheel_loads_lever_rule():
     assert np.allclose(Fq, [W * 5.4 / 8.4 + Wm, W * 3.0 / 8.4 + Wm], rtol=1e-12, atol=0.0)
     assert abs(Fq.sum() / q.total_weight_n() - 1.0) < 1e-12
     for speed_kmh in (120, 160):
-        assert np.allclose(_halfcar(speed_kmh, 16)["contact_forces_n"][0], F, rtol=1e-12, atol=0.0)
+        assert np.allclose(ref.table1_halfcar(speed_kmh, 16)["contact_forces_n"][0], F, rtol=1e-12, atol=0.0)
 
 
 @pytest.mark.parametrize("geometry", [(4.2, 4.2), (3.0, 5.4)])
@@ -275,7 +269,7 @@ def test_halfcar_constant_road_elevation_changes_nothing_but_the_vehicle_datum()
     """A uniform 10 mm road elevation (r = 0.01, r' = 0): beam history and contact
     forces identical to the smooth road (1e-9 of peak / of the static load); body
     and wheelset heaves shifted by -10 mm (up), pitch unchanged (abs. 1e-12)."""
-    base = _halfcar(160, 8)
+    base = ref.table1_halfcar(160, 8)
     res = ref.halfcar_on_beam(160, n_modes=8, road_profile=lambda x: 0.01 + 0.0 * x, road_slope=lambda x: 0.0 * x)
     w0 = base["midspan_deflection_m"]
     assert np.max(np.abs(res["midspan_deflection_m"] - w0)) < 1e-9 * w0.max()

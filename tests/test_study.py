@@ -34,8 +34,10 @@ def test_smoke_study_has_every_condition_and_sample_and_sane_impact_factors(seri
     assert (out / "study.h5").is_file()
 
 
-@pytest.mark.parametrize("executor", ["processes", "dask"])
+@pytest.mark.parametrize("executor", ["processes", pytest.param("dask", marks=pytest.mark.slow)])  # a cluster: 10-20 s
 def test_process_and_dask_executors_give_bit_identical_summary_to_serial(serial_summary, tmp_path, executor):
+    if executor == "dask":
+        pytest.importorskip("distributed")  # the dask extra
     _, serial = serial_summary
     path = run_study(load_study("smoke"), tmp_path, executor=executor, workers=2, progress=False)
     assert path.read_bytes() == serial

@@ -28,7 +28,7 @@ def moving_force_case(alpha, element_m):
 
 
 @pytest.mark.parametrize("method,element_m", [("modal", 0.5), ("implicit", 0.5), ("explicit", 2.0)])
-@pytest.mark.parametrize("alpha", [0.1, 0.2, 0.5])
+@pytest.mark.parametrize("alpha", [pytest.param(0.1, marks=pytest.mark.slow), 0.2, 0.5])  # 0.1: 2-6 s a method
 def test_moving_force_peak_midspan_matches_fryba_closed_form_within_1pct(alpha, method, element_m):
     c, v = moving_force_case(alpha, element_m)
     r = simulate_case(c, method)
@@ -39,7 +39,7 @@ def test_moving_force_peak_midspan_matches_fryba_closed_form_within_1pct(alpha, 
 @pytest.mark.parametrize("speed_kmh", [120, 160])
 @pytest.mark.parametrize("method", ["modal", "implicit"])
 def test_halfcar_midspan_history_matches_independent_modal_ode_within_1pct_of_peak(speed_kmh, method):
-    reference = ref.halfcar_on_beam(speed_kmh)
+    reference = ref.table1_halfcar(speed_kmh)
     r = simulate_case(case("validation-halfcar", speed_kmh=speed_kmh), method)
     w = np.interp(reference["t_s"], r.t_s, r.midspan_deflection_m)
     peak = reference["midspan_deflection_m"].max()

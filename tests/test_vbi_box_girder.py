@@ -1,6 +1,9 @@
 """The paper's box girder with the Table 4 truck: the three integrators against
 each other (the same shell model, lumped mass, the same vehicle and road), and
-the deck contact on the shell deck."""
+the deck contact on the shell deck.
+
+The coupled runs on the girder at h = 0.5 m (2 to 6 min on 2 cores) are marked slow; the
+same comparisons of the integrators on beams run by default (test_vbi.py)."""
 
 import numpy as np
 import pytest
@@ -24,6 +27,7 @@ def runs():
     return {m: simulate_case(case, m) for m in ("modal", "implicit", "explicit")}
 
 
+@pytest.mark.slow
 def test_box_girder_modal_implicit_explicit_peak_midspan_deflection_agree_within_2pct(runs):
     peaks = {m: r.midspan_deflection_m.max() for m, r in runs.items()}
     assert peaks["modal"] == pytest.approx(peaks["implicit"], rel=0.02)
@@ -31,6 +35,7 @@ def test_box_girder_modal_implicit_explicit_peak_midspan_deflection_agree_within
     assert peaks["explicit"] == pytest.approx(peaks["modal"], rel=0.02)
 
 
+@pytest.mark.slow
 def test_stress_peaks_of_every_monitoring_point_explicit_vs_implicit_within_3pct(runs):
     explicit, implicit = _stress_peaks(runs["explicit"]), _stress_peaks(runs["implicit"])
     assert len(explicit) == 5 and explicit.keys() == implicit.keys()
@@ -38,11 +43,13 @@ def test_stress_peaks_of_every_monitoring_point_explicit_vs_implicit_within_3pct
         assert explicit[name] == pytest.approx(implicit[name], rel=0.03), name
 
 
+@pytest.mark.slow
 def test_box_girder_implicit_vs_modal_midspan_history_within_3pct_rms(runs):
     a, b = runs["modal"].midspan_deflection_m, runs["implicit"].midspan_deflection_m
     assert np.sqrt(np.mean((a - b) ** 2)) < 0.03 * np.sqrt(np.mean(b**2))
 
 
+@pytest.mark.slow
 def test_box_girder_static_reference_is_the_same_for_every_method_and_near_the_dynamic_record(runs):
     modal, implicit, expl = (runs[m].static_midspan_deflection_m for m in ("modal", "implicit", "explicit"))
     np.testing.assert_allclose(modal, implicit, rtol=0, atol=1e-12 * implicit.max())  # same time grid
@@ -69,6 +76,7 @@ def test_shell_deck_deflection_is_continuous_on_and_between_node_lines():
         assert steps.max() < 5.0 * np.percentile(steps, 90) + 1e-12
 
 
+@pytest.mark.slow
 def test_contact_forces_have_no_jumps_as_wheels_cross_element_edges(runs):
     f = runs["implicit"].contact_forces_n
     on = runs["implicit"].wheel_x_m
@@ -104,6 +112,7 @@ def _stress_peaks(result):
     return {m.case.name: np.abs(result.stresses[:, j]).max() for j, m in enumerate(result.monitors)}
 
 
+@pytest.mark.slow
 def test_default_case_modal_vs_implicit_peak_midspan_deflection_within_1pct(default_runs):
     """The default case (modal with the static correction against the full-order
     implicit method): mid-span dynamic and static peaks agree within 1 %."""
@@ -114,6 +123,7 @@ def test_default_case_modal_vs_implicit_peak_midspan_deflection_within_1pct(defa
     )
 
 
+@pytest.mark.slow
 def test_stress_peaks_of_every_monitoring_point_modal_vs_implicit_within_2pct(default_runs):
     modal, implicit = (_stress_peaks(default_runs[m]) for m in ("modal", "implicit"))
     assert len(modal) == 5 and modal.keys() == implicit.keys()

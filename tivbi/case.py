@@ -8,7 +8,8 @@ field and names it in errors; ``case.replace({"analysis.dt_s": 1e-3})`` and
 from __future__ import annotations
 
 import copy
-from dataclasses import asdict, dataclass, field, fields
+import json
+from dataclasses import MISSING, asdict, dataclass, field, fields
 from pathlib import Path
 
 from tivbi import validate
@@ -25,6 +26,13 @@ except ModuleNotFoundError:  # Python 3.10
 
 METHODS = ("modal", "implicit", "explicit")
 BRIDGE_KINDS = ("box-girder", "beam", "mesh")
+#: the [bridge] fields each kind uses; another kind's field with a value other than
+#: its default is refused (``kind`` itself applies to all)
+BRIDGE_KIND_FIELDS = {
+    "box-girder": ("preset", "h_m", "variant", "overrides"),
+    "beam": ("spans_m", "ei_n_m2", "mass_kg_per_m", "element_m"),
+    "mesh": ("mesh_path",),
+}
 
 
 def _number(where, name, value, minimum=None, strict=False, allow_none=False, integer=False, maximum=None):
@@ -37,6 +45,34 @@ def _number(where, name, value, minimum=None, strict=False, allow_none=False, in
         allow_none=allow_none,
         integer=integer,
     )
+
+
+def field_default(cls, name: str):
+    """The default value of field ``name`` of the case dataclass ``cls``."""
+    f = next(f for f in fields(cls) if f.name == name)
+    return f.default_factory() if f.default is MISSING else f.default
+
+
+class NotApplicable(InputError):
+    """A setting that does not apply to the case; ``key``: its dotted field
+    (``section.FIELD``, a vehicles field as ``vehicles.FIELD``)."""
+
+    def __init__(self, message: str, key: str):
+        super().__init__(message)
+        self.key = key
+
+
+def refuse_unused(obj, where: str, unused: dict | None = None) -> None:
+    """:class:`NotApplicable` for the first field of ``unused`` (default ``obj.unused()``:
+    field -> why it does not apply) whose value is not its default: a setting that
+    would change nothing is refused, not ignored."""
+    for name, why in (obj.unused() if unused is None else unused).items():
+        value, default = getattr(obj, name), field_default(type(obj), name)
+        if value != default:
+            raise NotApplicable(
+                f"{where}.{name} = {value!r}: does not apply {why}; leave it out (its default is {default!r})",
+                f"{where.split('[')[0]}.{name}",
+            )
 
 
 #: coarsest box-girder element size, m: coarser targets give the same mesh as 1 m
@@ -52,7 +88,8 @@ class BridgeCase:
     ``ei_n_m2``, ``mass_kg_per_m``, ``element_m``. kind 'mesh': a user's tagged
     quad mesh file ``mesh_path`` (read by tivbi.mesh.read_mesh: part tags, sections
     in its JSON sidecar, node sets support_0, support_1, ...; the deck is part
-    'top')."""
+    'top'). The fields of another kind (:data:`BRIDGE_KIND_FIELDS`) are refused
+    unless left at their defaults."""
 
     kind: str = "box-girder"
     preset: str = "paper"
@@ -80,6 +117,16 @@ class BridgeCase:
         object.__setattr__(self, "spans_m", tuple(_number(w, "spans_m", s, 0.0, strict=True) for s in spans))
         if not isinstance(self.overrides, dict):
             raise InputError(f"{w}.overrides = {self.overrides!r}: must be a table of girder fields")
+        refuse_unused(self, w)
+
+    def unused(self) -> dict[str, str]:
+        """The fields that do not apply to this bridge -> why: another kind's."""
+        return {
+            name: f"to bridge.kind {self.kind!r} (a {kind} field)"
+            for kind, names in BRIDGE_KIND_FIELDS.items()
+            if kind != self.kind
+            for name in names
+        }
 
 
 @dataclass(frozen=True)
@@ -116,12 +163,18 @@ class VehicleCase:
             object.__setattr__(self, name, _number(w, name, getattr(self, name), 0.0))
 
 
+#: the [roughness] fields of the random road only: refused on a smooth road and with a measured profile
+RANDOM_ROAD_FIELDS = ("tracks", "seed", "n_harmonics")
+
+
 @dataclass(frozen=True)
 class RoughnessCase:
     """ISO 8608 ``grade`` ('A'..'H', or 'none' for a smooth road), ``tracks``
     ('2d', '3d', 'coherent', 'surface'), ``seed``, ``n_harmonics``, tyre contact
     ``patch_m`` (moving average, m); or a measured ``profile_csv`` (columns x,
-    left, right in m), which replaces the random road."""
+    left, right in m), which replaces the random road. Fields that do not apply
+    (the random road's with a profile or a smooth road; ``patch_m`` on a smooth
+    road) are refused unless left at their defaults."""
 
     grade: str = "A"
     tracks: str = "3d"
@@ -140,6 +193,18 @@ class RoughnessCase:
         object.__setattr__(self, "patch_m", _number(w, "patch_m", self.patch_m, 0.0))
         if self.profile_csv is not None and not isinstance(self.profile_csv, str):
             raise InputError(f"{w}.profile_csv = {self.profile_csv!r}: a path to a CSV file (x, left, right)")
+        refuse_unused(self, w)
+
+    def unused(self) -> dict[str, str]:
+        """The fields that do not apply to this road -> why: the random road's with a
+        measured profile (a grade other than 'none' too), and on a smooth road."""
+        if self.profile_csv is not None:
+            why = "with a measured profile (roughness.profile_csv replaces the random road)"
+            grade = {} if self.grade == "none" else {"grade": f"{why}; grade = 'none' is accepted"}
+            return {**grade, **dict.fromkeys(RANDOM_ROAD_FIELDS, why)}
+        if self.grade == "none":
+            return dict.fromkeys((*RANDOM_ROAD_FIELDS, "patch_m"), "to a smooth road (roughness.grade = 'none')")
+        return {}
 
     @property
     def smooth(self) -> bool:
@@ -155,7 +220,11 @@ class AnalysisCase:
     the paper); ``separation`` lets wheels lift off; ``static_correction`` adds the
     static flexibility of the modes above the cut-off to the modal method;
     ``mass`` 'consistent' or 'lumped' for the modal and implicit methods (the
-    explicit one always uses the lumped mass)."""
+    explicit one integrates with the lumped mass; there ``mass`` is the mass of the
+    two modes its Rayleigh damping is fitted to). A field the method does not use
+    (``n_modes`` and ``static_correction`` outside modal; ``separation`` and
+    ``cutoff_hz`` with explicit; ``cutoff_hz`` where ``dt_s`` and, for modal,
+    ``n_modes`` are given) is refused unless left at its default."""
 
     method: str = "modal"
     dt_s: float | None = None
@@ -182,6 +251,22 @@ class AnalysisCase:
         validate.choice(f"{w}.mass", self.mass, ("consistent", "lumped"))
         for name in ("separation", "static_correction"):
             validate.flag(f"{w}.{name}", getattr(self, name))
+        refuse_unused(self, w)
+
+    def unused(self) -> dict[str, str]:
+        """The fields the method does not use -> why."""
+        method = f"with analysis.method = {self.method!r}"
+        out = {}
+        if self.method != "modal":
+            out.update(dict.fromkeys(("n_modes", "static_correction"), f"{method} (modal superposition only)"))
+        if self.method == "explicit":
+            out["separation"] = f"{method} (wheel lift-off: modal and implicit methods)"
+            out["cutoff_hz"] = f"{method} (its step is the stable step; it uses no mode cut-off)"
+        elif self.dt_s is not None and (self.method == "implicit" or self.n_modes is not None):
+            out["cutoff_hz"] = f"{method} and analysis.dt_s given (the cut-off sets the automatic step" + (
+                ")" if self.method == "implicit" else " and, without n_modes, the modes kept)"
+            )
+        return out
 
 
 #: stress (and force) components a monitoring point can record: global tensor
@@ -275,7 +360,8 @@ SECTIONS = {
 
 @dataclass(frozen=True)
 class Case:
-    """Everything one simulation needs; see the README for every field."""
+    """Everything one simulation needs; every field: docs/case_file.md. Settings
+    that do not apply to the bridge kind, the method or the road are refused."""
 
     name: str = "case"
     bridge: BridgeCase = field(default_factory=BridgeCase)
@@ -286,6 +372,22 @@ class Case:
 
     def __post_init__(self):
         validate.safe_name("name", self.name)
+        unused = {k.split(".", 1)[1]: why for k, why in self.unused().items() if k.startswith("vehicles.")}
+        for i, v in enumerate(self.vehicles):
+            refuse_unused(v, f"vehicles[{i}]", unused)
+
+    def unused(self) -> dict[str, str]:
+        """Every setting that does not apply to this case, as a dotted key (a vehicles
+        field for every vehicle: ``vehicles.FIELD``) -> why; its sections' and the
+        vehicles' that depend on the bridge (a beam deck has no width)."""
+        out = {
+            f"{key}.{name}": why
+            for key in ("bridge", "roughness", "analysis")
+            for name, why in getattr(self, key).unused().items()
+        }
+        if self.bridge.kind == "beam":
+            out["vehicles.contact_width_m"] = "to bridge.kind 'beam' (its deck has no width)"
+        return out
 
     @classmethod
     def from_dict(cls, data: dict, origin: str = "case") -> Case:
@@ -315,6 +417,11 @@ class Case:
         d["vehicles"] = [dict(v) for v in d["vehicles"]]
         return d
 
+    def differences(self, other: Case, ignore=()) -> dict:
+        """The settings in which ``self`` differs from ``other``: dotted key -> (value
+        here, value there); see :func:`differences`."""
+        return differences(self.to_dict(), other.to_dict(), ignore)
+
     def replace(self, overrides: dict) -> Case:
         """A copy with dotted-key overrides, e.g. {"analysis.method": "implicit",
         "vehicles.speed_kmh": 80} (a vehicles field applies to every vehicle;
@@ -333,6 +440,38 @@ class Case:
             else:
                 raise InputError(f"override {key!r}: use section.field, e.g. analysis.dt_s or vehicles.speed_kmh")
         return Case.from_dict(d, origin="case")
+
+
+def differences(a: dict, b: dict, ignore=()) -> dict:
+    """The settings in which two cases (as :meth:`Case.to_dict` or its JSON) differ:
+    dotted key -> (value in a, value in b), in field order; a vehicles field that
+    differs alike for every vehicle is one key ``vehicles.FIELD``, else one per vehicle
+    ``vehicles.I.FIELD``; a missing value is None. Keys in ``ignore`` are left out."""
+    fa, fb = _flat(json.loads(json.dumps(a))), _flat(json.loads(json.dumps(b)))
+    diff = {k: (fa.get(k), fb.get(k)) for k in [*fa, *(k for k in fb if k not in fa)] if fa.get(k) != fb.get(k)}
+    out = {}
+    for key, pair in diff.items():
+        parts = key.split(".")
+        if parts[0] == "vehicles" and len(parts) == 3:
+            alike = [f"vehicles.{i}.{parts[2]}" for i in range(max(len(a["vehicles"]), len(b["vehicles"])))]
+            if all(diff.get(k) == pair for k in alike):
+                key = f"vehicles.{parts[2]}"
+        if key not in ignore:
+            out.setdefault(key, pair)
+    return out
+
+
+def _flat(d: dict) -> dict:
+    """A case dict as dotted key -> value (vehicles as vehicles.I.FIELD)."""
+    out = {}
+    for key, value in d.items():
+        if key == "vehicles":
+            out.update({f"vehicles.{i}.{k}": x for i, v in enumerate(value) for k, x in v.items()})
+        elif isinstance(value, dict):
+            out.update({f"{key}.{k}": x for k, x in value.items()})
+        else:
+            out[key] = value
+    return out
 
 
 def read_toml(path, what: str) -> dict:

@@ -49,6 +49,12 @@ COMMANDS: dict = {
         "add_presets_arguments",
         "presets",
     ),
+    "template": (
+        "write a commented example file (case, vehicle or study) into the current folder",
+        "tivbi.templates",
+        "add_arguments",
+        "run",
+    ),
     "mesh": (
         "generate a box-girder shell mesh, check it and write it (.vtu, .msh)",
         "tivbi.mesh.command",

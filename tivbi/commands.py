@@ -7,6 +7,7 @@ from pathlib import Path
 from tivbi.errors import InputError
 
 OVERRIDES = (
+    ("--vehicle", "vehicle", str, "vehicle preset (see `tivbi presets`) or vehicle TOML file (every vehicle)"),
     ("--speed", "speed_kmh", float, "vehicle speed, km/h (every vehicle)"),
     ("--grade", "grade", str, "roughness grade A-H or none"),
     ("--tracks", "tracks", str, "roughness track model: 2d, 3d, coherent, surface"),
@@ -15,11 +16,22 @@ OVERRIDES = (
     ("--h", "h_m", float, "box-girder element size, m"),
     ("--variant", "variant", str, "girder variant: corrugated, flat-web, steel-bottom"),
 )
+#: ParaView frames of a run whose case file, preset and command line do not set them
+DEFAULT_FRAMES = 60
+#: the rule for settings named more than once, in `tivbi run --help`
+PRECEDENCE = (
+    "Which setting wins: the command line (the flags above and --set) beats the case file or --preset, which "
+    "beats tivbi's defaults. A flag and a --set that name the same field (or two --set, or a vehicles field "
+    "and one vehicle's) must agree: different values are an error. --frames beats the case's "
+    f"output.snapshot_every; with neither, {DEFAULT_FRAMES} frames. A setting that does not apply to the case "
+    "(another bridge kind's field, another method's, the random road's on a smooth road) is refused, not ignored."
+)
 
 
 def add_run_arguments(p) -> None:
+    p.epilog = PRECEDENCE
     p.add_argument("case", nargs="?", help="case TOML file (default: the --preset)")
-    p.add_argument("--preset", default="paper", help="case preset (see `tivbi presets`); default paper")
+    p.add_argument("--preset", help="case preset (see `tivbi presets`); default paper; not with a case file")
     for flag, _, kind, text in OVERRIDES:
         p.add_argument(flag, type=kind, help=text)
     p.add_argument(
@@ -29,86 +41,170 @@ def add_run_arguments(p) -> None:
         metavar="FIELD=VALUE",
         help="any case field, e.g. --set analysis.dt_s=0.001 (repeatable; value as TOML)",
     )
-    p.add_argument("--out", help="output folder (default runs/CASE-NAME)")
-    p.add_argument("--frames", type=int, default=60, help="snapshots for the ParaView series (0: none)")
+    p.add_argument(
+        "--out",
+        help="output folder (default runs/NAME: the case's name and the settings that differ from its case file "
+        "or preset, e.g. runs/paper for the paper's case, runs/paper-speed80 with --speed 80)",
+    )
+    p.add_argument("--force", action="store_true", help="replace the output folder even if it holds another case")
+    p.add_argument(
+        "--frames",
+        type=int,
+        help=f"snapshots for the ParaView series (0: none; default: the case's output.snapshot_every, else "
+        f"{DEFAULT_FRAMES})",
+    )
 
 
-def _parse_sets(items) -> dict:
+def _parse_sets(items) -> list[tuple[str, object, str]]:
+    """--set items FIELD=VALUE as (field, value, the item as given); VALUE is read as
+    TOML, else kept as text."""
     from tivbi.case import tomllib
 
-    out = {}
+    out = []
     for item in items:
         if "=" not in item:
             raise InputError(f"--set {item!r}: use FIELD=VALUE, e.g. analysis.dt_s=0.001")
         key, text = item.split("=", 1)
         try:
-            out[key.strip()] = tomllib.loads(f"v = {text}")["v"]
+            value = tomllib.loads(f"v = {text}")["v"]
         except tomllib.TOMLDecodeError:
-            out[key.strip()] = text
+            value = text
+        out.append((key.strip(), value, f"--set {item}"))
     return out
 
 
-def build_case(args):
-    from tivbi.case import Case
-    from tivbi.presets.cases import ALIASES, case
+def _merged(given) -> dict:
+    """{field: value} of (field, value, as given) settings; two that name the same
+    setting (the same field, or a vehicles field and one vehicle's) with different
+    values are refused, naming both."""
+    out = {}
+    for j, (key, value, text) in enumerate(given):
+        for other, other_value, other_text in given[:j]:
+            if _same_setting(key, other) and not _same_value(value, other_value):
+                raise InputError(
+                    f"{other_text} and {text} set {key} to different values; give one (the command line's "
+                    "settings must agree: see `tivbi run --help`)"
+                )
+        out[key] = value
+    return out
 
-    overrides = {}
-    for flag, alias, _, _ in OVERRIDES:
-        value = getattr(args, flag[2:].replace("-", "_"))
-        if value is not None:
-            overrides[ALIASES[alias]] = value
-    overrides.update(_parse_sets(args.set))
-    base = Case.from_toml(args.case) if args.case else case(args.preset)
-    built = base.replace(overrides) if overrides else base
-    _check_applies(args, built)
+
+def _same_setting(a: str, b: str) -> bool:
+    pa, pb = a.split("."), b.split(".")
+    if pa[0] == pb[0] == "vehicles" and pa[-1] == pb[-1]:
+        return len(pa) == 2 or len(pb) == 2 or pa[1] == pb[1]
+    return a == b
+
+
+def _same_value(a, b) -> bool:
+    return a.casefold() == b.casefold() if isinstance(a, str) and isinstance(b, str) else a == b
+
+
+def _field_of(key: str) -> str:
+    """A dotted key without a vehicle index: vehicles.0.speed_kmh -> vehicles.speed_kmh."""
+    parts = key.split(".")
+    return f"{parts[0]}.{parts[-1]}"
+
+
+def build_case(args):
+    """(case, base): the case `tivbi run` asks for and the case file or preset it is
+    made from, with the command line's settings (see :data:`PRECEDENCE`)."""
+    from tivbi.case import Case
+    from tivbi.presets.cases import case
+
+    if args.case and args.preset:
+        raise InputError(f"case file {args.case!r} and --preset {args.preset}: give one of them")
+    base = Case.from_toml(args.case) if args.case else case(args.preset or "paper")
+    given = _flag_settings(args, OVERRIDES) + _parse_sets(args.set)
+    snapshots = [text for key, _, text in given if key == "output.snapshot_every"]
+    if args.frames is not None and snapshots:
+        raise InputError(f"--frames {args.frames} and {snapshots[0]} both set the ParaView snapshots; give one")
+    return _with_settings(base, given), base
+
+
+def _flag_settings(args, flags) -> list[tuple[str, object, str]]:
+    """The flags of ``flags`` (OVERRIDES rows) given on the command line, as (field,
+    value, as given)."""
+    from tivbi.presets.cases import ALIASES
+
+    values = [(flag, alias, getattr(args, flag[2:])) for flag, alias, *_ in flags]
+    return [(ALIASES[alias], value, f"{flag} {value}") for flag, alias, value in values if value is not None]
+
+
+def _with_settings(base, given):
+    """``base`` with the command line's settings ``given`` ((field, value, as given)):
+    conflicting ones refused (:func:`_merged`), and so is one that does not apply to
+    the case, naming the flag, even at its default value (a setting given is meant)."""
+    from tivbi.case import NotApplicable
+
+    try:
+        built = base.replace(_merged(given))
+    except NotApplicable as exc:
+        named = [text for key, _, text in given if _field_of(key) == exc.key]
+        raise (InputError(f"{named[0]}: {exc}") if named else exc) from None
+    unused = built.unused()
+    for key, _, text in given:
+        if _field_of(key) in unused:
+            raise InputError(f"{text}: {_field_of(key)} does not apply {unused[_field_of(key)]}; leave it out")
     return built
 
 
-def _check_applies(args, built) -> None:
-    """Flags that would change nothing for this case are refused, not ignored."""
-    kind = built.bridge.kind
-    for flag, value in (("--h", args.h), ("--variant", args.variant)):
-        if value is not None and kind != "box-girder":
-            raise InputError(f"{flag} {value}: applies to box-girder bridges; this case's bridge.kind is {kind!r}")
-    if args.tracks is not None and (built.roughness.smooth or built.roughness.profile_csv is not None):
-        why = (
-            "the road is smooth (roughness.grade = none)"
-            if built.roughness.smooth
-            else "a measured profile (roughness.profile_csv) gives the tracks"
-        )
-        raise InputError(f"--tracks {args.tracks}: has no effect because {why}")
+def _frames(args, case) -> int | None:
+    """The ParaView frames to write: --frames, else all the case's snapshots (None),
+    else DEFAULT_FRAMES (fewer where they would exceed tivbi.io.vtk.DEFAULT_SERIES_MB); 0: none."""
+    if args.frames is not None and args.frames < 0:
+        raise InputError(f"--frames = {args.frames}: must be an integer >= 0 (0: no ParaView series)")
+    if args.frames is not None:
+        return args.frames
+    return None if case.output.snapshot_every else DEFAULT_FRAMES
+
+
+def _overrides_text(case, base) -> str:
+    """The settings in which ``case`` differs from ``base``, as 'field = value, ...'."""
+    from tivbi.io.run_folder import OUTPUT_ONLY
+
+    diff = case.differences(base, ignore=OUTPUT_ONLY)
+    return ", ".join(f"{key} = {here!r}" for key, (here, _) in diff.items())
 
 
 def run(args) -> int:
     """`tivbi run`: one case end to end; prints the key numbers, writes the run folder."""
-    from tivbi import validate
-    from tivbi.io.run_folder import check_out_folder
-    from tivbi.pipeline import run_case, snapshot_every, write_run_folder
+    import sys
 
-    case = build_case(args)
-    if args.frames < 0:
-        raise InputError(f"--frames = {args.frames}: must be an integer >= 0 (0: no ParaView series)")
-    if args.frames:
-        case = snapshot_every(case, args.frames)
-    if args.out is None:
-        out = Path("runs") / validate.safe_name("case.name (the default --out is runs/CASE-NAME)", case.name)
-    else:
-        out = Path(args.out)
-    check_out_folder(out, "--out")  # before simulating: a bad --out fails in a second, not after the run
+    from tivbi.io.run_folder import check_out_folder, run_name
+    from tivbi.io.vtk import DEFAULT_SERIES_MB, frames_within
+    from tivbi.pipeline import bridge_of, run_case, snapshot_every, write_run_folder
+
+    case, base = build_case(args)
+    frames = _frames(args, case)
+    out = Path(args.out) if args.out is not None else Path("runs") / run_name(case, base)
+    # before the bridge is built: a bad --out, or the run folder of another case, fails in a second
+    check_out_folder(out, "--out", inputs=case.to_dict(), force=args.force)
+    if frames == 0:
+        case = case.replace({"output.snapshot_every": 0})
+    elif frames is not None:
+        if args.frames is None:  # the default: kept within DEFAULT_SERIES_MB on a dense mesh
+            frames = frames_within(bridge_of(case.bridge).model, frames)
+            if frames < DEFAULT_FRAMES:
+                print(
+                    f"tivbi: {frames} ParaView frames (not {DEFAULT_FRAMES}): the default series is kept within "
+                    f"{DEFAULT_SERIES_MB:g} MB on this mesh; --frames N sets it",
+                    file=sys.stderr,
+                )
+        case = snapshot_every(case, frames)
+    changed = _overrides_text(case, base)
+    made_from = f"case file {args.case}" if args.case else f"preset {args.preset or 'paper'}"
+    print(f"case {case.name} ({made_from}{'; ' + changed if changed else ''}) -> {out}", flush=True)
     result, summary = run_case(case)
-    files = write_run_folder(result, summary, out, pvd=bool(args.frames))
+    files = write_run_folder(result, summary, out, pvd=bool(case.output.snapshot_every), frames=frames)
     print(
-        f"case {case.name}: {result.method}, {summary['n_steps']} steps of {summary['dt_s']:.2e} s, "
+        f"{result.method}, {summary['n_steps']} steps of {summary['dt_s']:.2e} s, "
         f"{summary['n_modes']} modes below {summary['cutoff_hz']:.1f} Hz, {summary['n_dof']} DOF"
     )
     print(f"first frequencies (Hz): {', '.join(f'{f:.3f}' for f in summary['frequencies_hz'][:3])}")
-    print(f"impact factor (high-pass 2 Hz, paper Eq. 10): {summary['impact_factor']:.4f}")
-    print(
-        f"  definition (Eq. 8): {summary['impact_factors']['definition']:.4f}   "
-        f"JTG/T J21 (Eq. 9): {summary['impact_factors']['jtg-j21']:.4f}"
-    )
-    print(f"max dynamic mid-span deflection: {1e3 * summary['max_dynamic_deflection_m']:.4f} mm")
-    print(f"max static mid-span deflection:  {1e3 * summary['max_static_deflection_m']:.4f} mm")
+    print(_impact_lines(summary))
+    print(f"max dynamic mid-span deflection: {1e3 * summary['max_dynamic_deflection_m']:.4f} mm (vehicles only)")
+    print(f"max static mid-span deflection:  {1e3 * summary['max_static_deflection_m']:.4f} mm (vehicles only)")
     print(f"max deck acceleration at mid-span: {summary['max_deck_acceleration_m_s2']:.4f} m/s^2")
     for c in summary["comfort"]:
         print(
@@ -117,28 +213,58 @@ def run(args) -> int:
         )
     if summary["stresses"]:
         print(_stress_table(summary["stresses"]))
+    for text in summary["warnings"]:  # also in summary.json
+        print(f"tivbi: warning: {text}", file=sys.stderr)
     print("wrote " + ", ".join(str(f) for f in files))
     return 0
 
 
+def _number(value, places: int = 4) -> str:
+    """A number as printed; None (a method that does not apply) as 'not defined'."""
+    return "not defined" if value is None else f"{value:.{places}f}"
+
+
+def _impact_lines(summary: dict) -> str:
+    """The mid-span impact factors, each with its note (summary.json's
+    impact_factor_notes, impact_factors_not_defined)."""
+    notes = {**summary.get("impact_factors_not_defined", {}), **summary.get("impact_factor_notes", {})}
+    lines = []
+    for method, label in (
+        ("highpass", "impact factor (high-pass 2 Hz, paper Eq. 10)"),
+        ("definition", "  definition (Eq. 8)"),
+        ("jtg-j21", "  JTG/T J21 (Eq. 9)"),
+    ):
+        note = notes.get(method)
+        lines.append(f"{label}: {_number(summary['impact_factors'][method])}" + (f" ({note})" if note else ""))
+    return "\n".join(lines)
+
+
 def _stress_table(stresses: dict) -> str:
-    """The stress points of a run summary as aligned text (MPa; kN for forces)."""
+    """The stress points of a run summary as aligned text (MPa; kN for forces), with
+    what they are (the vehicles' part only) and a note under each impact factor that
+    is not an amplification (summary.json's impact_factor_note)."""
     lines = [
-        f"{'stress point':28s} {'component':>10s} {'max':>10s} {'min':>10s} {'static':>10s} {'impact':>8s}"
-        f" {'damage/crossing':>16s}"
+        "stresses: live load (vehicles) only: no self-weight or prestress; max and min over the run (0 while\n"
+        "no vehicle is on the bridge); static: under the static wheel loads; impact: Eq. 10 on the stress history",
+        f"{'stress point':28s} {'component':>10s} {'max':>10s} {'min':>10s} {'static':>10s} {'impact':>11s}"
+        f" {'damage/crossing':>16s}",
     ]
+    notes = []
     for name, s in stresses.items():
         force = s["component"] == "N"
         unit, scale = ("kN", 1e-3) if force else ("MPa", 1e-6)
         key = "n" if force else "pa"
         static = max(s[f"static_max_{key}"], s[f"static_min_{key}"], key=abs)
         damage = f"{s['fatigue']['damage_per_crossing']:.3e}" if "fatigue" in s else "-"
-        mu = f"{s['impact_factor']:.4f}" if "impact_factor" in s else "-"
+        mu = _number(s["impact_factor"]) if "impact_factor" in s else "-"
+        if s.get("impact_factor_note"):
+            notes.append(f"  * {name}: {s['impact_factor_note']}")
+            mu += "*"
         lines.append(
             f"{name:28s} {s['component']:>10s} {scale * s[f'max_{key}']:10.4f} {scale * s[f'min_{key}']:10.4f}"
-            f" {scale * static:10.4f} {mu:>8s} {damage:>16s}  {unit}"
+            f" {scale * static:10.4f} {mu:>11s} {damage:>16s}  {unit}"
         )
-    return "\n".join(lines)
+    return "\n".join(lines + notes)
 
 
 def add_study_arguments(p) -> None:
@@ -158,8 +284,6 @@ def study(args) -> int:
     """`tivbi study`: run or resume a study; writes summary.csv, study.h5, figures."""
     import csv
 
-    from tivbi.io.plots import plot_paper_figures
-    from tivbi.response import design_code_table
     from tivbi.study import load_study, run_study
     from tivbi.study.execute import check_study_folder
 
@@ -171,7 +295,7 @@ def study(args) -> int:
     csv_path = run_study(spec, out, executor=executor, workers=args.workers, scheduler=args.scheduler)
     with open(csv_path) as f:
         rows = list(csv.DictReader(f))
-    figures = plot_paper_figures(rows, out / "figures", code_rows=design_code_table())
+    figures = _study_figures(rows, out)
     print(f"study {spec.name}: {len(rows)} conditions x {spec.samples} samples -> {csv_path}")
     for row in rows:
         label = ", ".join(f"{k}={row[k]}" for k in spec.varied_fields())
@@ -184,23 +308,37 @@ def study(args) -> int:
     return 0
 
 
+def _study_figures(rows, out: Path) -> list:
+    """The figures of a study folder ``out`` from its summary rows; the design codes
+    (fig17) from the study's own bridges and vehicles (``code_basis.json``), left out
+    with a message where the folder has none (a study of an older tivbi)."""
+    from tivbi.io.plots import plot_paper_figures
+    from tivbi.study.codes import BASIS_FILE, code_rows, read_bases
+
+    bases = read_bases(out)
+    if bases is None:
+        print(f"no {BASIS_FILE} in {str(out)!r} (an older study): the design-code figure is left out; run it again")
+        return plot_paper_figures(rows, out / "figures")
+    codes, basis = code_rows(bases)
+    print(basis)
+    return plot_paper_figures(rows, out / "figures", code_rows=codes, code_basis=basis)
+
+
 def add_plot_arguments(p) -> None:
     p.add_argument("folder", help="a study output folder (with summary.csv)")
 
 
 def plot(args) -> int:
-    """`tivbi plot`: the paper-style figures of a finished study, again."""
+    """`tivbi plot`: the paper-style figures of a finished study, again (the design codes
+    with the values the study stored for its bridges and vehicles)."""
     import csv
-
-    from tivbi.io.plots import plot_paper_figures
-    from tivbi.response import design_code_table
 
     path = Path(args.folder) / "summary.csv"
     if not path.is_file():
         raise InputError(f"folder {args.folder!r} has no summary.csv; run `tivbi study` first")
     with open(path) as f:
         rows = list(csv.DictReader(f))
-    for fig in plot_paper_figures(rows, Path(args.folder) / "figures", code_rows=design_code_table()):
+    for fig in _study_figures(rows, Path(args.folder)):
         print(fig)
     return 0
 
@@ -265,10 +403,15 @@ def convergence(args) -> int:
     from tivbi.presets.cases import case as preset_case
 
     tol = validate.number("--tolerance", args.tolerance, minimum=0.0, strict=True, maximum=0.5)
-    base = preset_case(args.preset).replace({"bridge.variant": args.variant, **_parse_sets(args.set)})
+    given = _flag_settings(args, [row for row in OVERRIDES if row[0] in ("--variant", "--method")])
+    given += _parse_sets(args.set)
+    for key, _, text in given:
+        if key == "bridge.h_m":
+            raise InputError(f"{text}: the convergence study sets bridge.h_m to each of --sizes; leave it out")
+    base = _with_settings(preset_case(args.preset), given)
     out = Path(args.out)
     check_out = validate.writable_folder("--out", out)
-    conv = response_convergence(base, args.sizes, args.method)
+    conv = response_convergence(base, args.sizes)
     h = coarsest_converged(conv, RULE_FIELDS, tol)
     check_out.mkdir(parents=True, exist_ok=True)
     text = conv.markdown() + (

@@ -95,7 +95,7 @@ def response_convergence(case: Case, sizes, method: str | None = None) -> Respon
             **tabulated(summary),
             "max_static_deflection_m": summary["max_static_deflection_m"],
             **{
-                f"impact_factor_{k.replace('-', '_')}": v
+                f"impact_factor_{k.replace('-', '_')}": math.nan if v is None else v  # None: not defined
                 for k, v in summary["impact_factors"].items()
                 if k != "highpass"
             },

@@ -1,6 +1,8 @@
 """Developer checks: ``python -m tivbi.devtools imports`` verifies that every
 module imports only from its own layer or the layers below it (the data flow of
-the README's module table), function-level imports included."""
+the layer table in docs/development.md), function-level imports included;
+``python -m tivbi.devtools docs`` rewrites the generated field-by-field pages of
+the input files (:mod:`tivbi.fielddocs`), ``docs --check`` lists the stale ones."""
 
 from __future__ import annotations
 
@@ -20,7 +22,7 @@ LAYERS: tuple[tuple[str, ...], ...] = (
     ("io",),
     ("pipeline",),
     ("study", "convergence"),
-    ("commands", "cli", "__main__", "devtools"),
+    ("commands", "templates", "fielddocs", "cli", "__main__", "devtools"),
 )
 
 ROOT = Path(__file__).resolve().parent
@@ -81,10 +83,28 @@ def upward_imports() -> list[str]:
     return problems
 
 
+def docs(check: bool) -> int:
+    """Write the generated documentation pages (or, with ``check``, list the stale
+    ones: exit status 1 if any)."""
+    from tivbi import fielddocs
+
+    if check:
+        stale = fielddocs.stale_pages(ROOT.parent)
+        for rel in stale:
+            print(f"{rel} differs from its generated text: run python -m tivbi.devtools docs")
+        print(f"{len(stale)} stale page(s)" if stale else "generated pages are up to date")
+        return 1 if stale else 0
+    for path in fielddocs.write_pages(ROOT.parent):
+        print(f"wrote {path.relative_to(ROOT.parent)}")
+    return 0
+
+
 def main(argv: list[str] | None = None) -> int:
     argv = sys.argv[1:] if argv is None else argv
+    if argv in (["docs"], ["docs", "--check"]):
+        return docs(check=len(argv) == 2)
     if argv != ["imports"]:
-        print("usage: python -m tivbi.devtools imports", file=sys.stderr)
+        print("usage: python -m tivbi.devtools imports | docs [--check]", file=sys.stderr)
         return 2
     problems = upward_imports()
     for line in problems:

@@ -7,6 +7,7 @@ from __future__ import annotations
 import math
 import numbers
 import os
+import tempfile
 from pathlib import Path
 
 import numpy as np
@@ -118,6 +119,13 @@ def writable_folder(field: str, path) -> Path:
         raise InputError(f"{field} = {str(p)!r}: {str(probe)!r} is a file, not a folder")
     if not os.access(probe, os.W_OK | os.X_OK):
         raise InputError(f"{field} = {str(p)!r}: folder {str(probe)!r} is not writable")
+    try:  # os.access says yes to root everywhere, and to /proc or a read-only mount: try it
+        os.rmdir(tempfile.mkdtemp(prefix=".tivbi-probe-", dir=probe))
+    except OSError as exc:
+        raise InputError(
+            f"{field} = {str(p)!r}: no folder can be made in {str(probe)!r} ({exc.strerror or exc}); "
+            "give a folder where you can write"
+        ) from None
     return p
 
 

@@ -12,6 +12,8 @@ from __future__ import annotations
 import hashlib
 import os
 import tempfile
+import warnings
+import zipfile
 from collections.abc import Callable
 from pathlib import Path
 from typing import TYPE_CHECKING
@@ -78,7 +80,8 @@ class FreeSystem:
             try:
                 with np.load(path) as f:
                     return {k: f[k] for k in f.files}
-            except (OSError, ValueError, EOFError):  # a torn or foreign file: compute again
+            except (OSError, ValueError, EOFError, zipfile.BadZipFile) as exc:  # torn or foreign: compute again
+                warnings.warn(f"stored {str(path)!r} cannot be read ({exc}); discarded, computing it again")
                 path.unlink(missing_ok=True)
         arrays = compute()
         tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")

@@ -177,6 +177,34 @@ def shell_frames(model) -> np.ndarray:
     return np.ascontiguousarray(geom[:, g.e1x : g.e3z + 1]).reshape(-1, 3, 3)
 
 
+#: a shell whose normal is this close to vertical (sine of the angle) is horizontal (a slab): no web shear
+WEB_MIN_SINE = 1e-6
+
+
+def web_axes(frames) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The directions of the web shear tau_web = a1^T sigma a2 of shells with frames
+    (ne, 3, 3) (rows e1, e2, e3): a1 = e3 x z, horizontal and in-plane (towards +x for
+    a web), a2 = e3 x a1 (in-plane, upward), each (ne, 3); and whether each shell is
+    a web (inclined or vertical, |e3 x z| >= WEB_MIN_SINE). a1 and a2 are zero on
+    horizontal shells (slabs)."""
+    normal = np.asarray(frames, dtype=float)[:, 2]
+    a1 = np.cross(normal, [0.0, 0.0, 1.0])
+    length = np.linalg.norm(a1, axis=1)
+    web = length >= WEB_MIN_SINE
+    a1 = np.where(web[:, None], a1 / np.where(web, length, 1.0)[:, None], 0.0)
+    a1 *= np.where(a1[:, 0] < 0.0, -1.0, 1.0)[:, None]
+    a2 = np.cross(normal, a1)
+    a2 *= np.where(a2[:, 2] < 0.0, -1.0, 1.0)[:, None]
+    return a1, a2, web
+
+
+def web_shear(model, s) -> np.ndarray:
+    """tau_web (Pa, see :func:`web_axes`) of the model's shells from their global
+    stress tensors s (..., ne, 3, 3) (:func:`shell_stress`); zero on horizontal shells."""
+    a1, a2, _ = web_axes(shell_frames(model))
+    return np.einsum("ei,...eij,ej->...e", a1, _tensor(s), a2)
+
+
 def shell_thickness(model) -> np.ndarray:
     shells = model.shells
     return layouts.shell_material_rows(shells.sections)[:, layouts.SHELL_MATERIAL.t][shells.section_index]

@@ -1,2 +1,2 @@
-"""Output files: results (HDF5, JSON), ParaView series of the deformed bridge (:mod:`tivbi.io.vtk`)
-and figures (:mod:`tivbi.io.plots`)."""
+"""Output files: results (HDF5, JSON), ParaView series of the bridge and its displacements
+(:mod:`tivbi.io.vtk`), figures (:mod:`tivbi.io.plots`) and pictures of a series (:mod:`tivbi.io.show`)."""

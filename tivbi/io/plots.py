@@ -5,7 +5,9 @@ One run (a :class:`tivbi.vbi.Result`):
 * :func:`plot_history` (Fig. 10): mid-span deflection and its static curve vs time.
 * :func:`plot_filter` (Fig. 11): dynamic, low-pass and high-pass deflection of an
   :class:`tivbi.response.ImpactFactor` and the impact factor they give.
-* :func:`plot_contact_forces`: tyre forces vs time.
+* :func:`plot_contact_forces`: tyre forces vs time, wheels named by axle.
+* :func:`plot_stresses`: the stress (or force) history of each monitoring point,
+  dynamic and static, one panel per point.
 
 A study, from the rows of its ``summary.csv`` (dicts of strings, as
 ``csv.DictReader`` gives them): one column per varied case field, named by its
@@ -19,6 +21,9 @@ roughness samples of each condition (``n_samples``, ``impact_factor_mean``,
   Table 7), :func:`plot_codes` (Fig. 17), and :func:`plot_paper_figures`, which
   makes whichever of these the rows support.
 
+Titles are wrapped to fit the figure (:func:`_save`); the legends of the run
+figures sit outside the plot area, so they cover no curve.
+
 Curves show the mean over the samples (solid) and the maximum (dashed). A
 varied field that a figure does not lay out (say the vehicle) is added to the
 curve labels, so no two conditions share a curve. Figures are matplotlib
@@ -29,12 +34,14 @@ temporary file and renamed into place; the format follows the path's suffix.
 from __future__ import annotations
 
 import math
+import textwrap
 from pathlib import Path
 
 import numpy as np
 
 from tivbi.errors import InputError
 from tivbi.io.results import atomic_path
+from tivbi.io.wheels import result_wheel_names
 
 SPEED = "vehicles.speed_kmh"
 GRADE = "roughness.grade"
@@ -88,7 +95,7 @@ def plot_history(result, path, impact=None) -> Path:
     ax.set_ylabel("deflection (mm, downward +)")
     ax.set_title(f"Mid-span deflection at x = {x:g} m, y = {y:g} m\n{_case_label(result)}")
     ax.grid(True, alpha=0.3)
-    ax.legend(loc="lower center", fontsize="small")
+    _legend_below(fig, ax)
     return _save(fig, path)
 
 
@@ -137,7 +144,7 @@ def plot_filter(impact, path) -> Path:
     bottom.set_ylabel("deflection (mm)")
     for ax in (top, bottom):
         ax.grid(True, alpha=0.3)
-        ax.legend(loc="best", fontsize="small")
+        ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize="small")
     return _save(fig, path)
 
 
@@ -146,9 +153,10 @@ def plot_contact_forces(result, path) -> Path:
     per wheel; lift-offs marked. Returns the path written."""
     t = np.asarray(result.t_s, dtype=float)
     forces = 1e-3 * np.asarray(result.contact_forces_n, dtype=float)
+    names = result_wheel_names(result)
     fig, (ax,) = _figure(1, 1, 9.0, 4.2)
     for w in range(forces.shape[1]):
-        ax.plot(t, forces[:, w], lw=0.9, color=f"C{w % 10}", label=f"wheel {w} (y = {result.wheel_y_m[w]:+.2f} m)")
+        ax.plot(t, forces[:, w], lw=0.9, color=f"C{w % 10}", label=f"{names[w]} (y = {result.wheel_y_m[w]:+.2f} m)")
     lifts = result.lift_offs
     if lifts:
         ts = [lo[0] for lo in lifts]
@@ -159,7 +167,41 @@ def plot_contact_forces(result, path) -> Path:
     ax.set_ylabel("contact force (kN, compression +)")
     ax.set_title(f"Wheel contact forces\n{_case_label(result)}")
     ax.grid(True, alpha=0.3)
-    ax.legend(loc="best", fontsize="small", ncol=2 if forces.shape[1] > 4 else 1)
+    _legend_below(fig, ax)
+    return _save(fig, path)
+
+
+def plot_stresses(result, path) -> Path:
+    """The history of each stress monitoring point (``result.stresses``, one panel per
+    point): dynamic (coupled simulation) and static (static wheel loads), MPa (kN for
+    a force, component N) vs time (s). Returns the path written."""
+    monitors = list(result.monitors)
+    if not monitors:
+        raise InputError("result.monitors: the case has no [[output.stresses]] points to plot")
+    t = np.asarray(result.t_s, dtype=float)
+    ncols = 1 if len(monitors) == 1 else 2
+    nrows = -(-len(monitors) // ncols)
+    fig, axes = _figure(nrows, ncols, 6.0 if ncols == 2 else 9.0, 2.9, sharex=True)
+    for j, (ax, mon) in enumerate(zip(axes, monitors)):
+        spec = mon.case
+        force = spec.component == "N"
+        unit, factor = ("kN", 1e-3) if force else ("MPa", 1e-6)
+        ax.plot(t, factor * result.stresses[:, j], lw=0.9, color="C0", label="dynamic (coupled simulation)")
+        ax.plot(t, factor * result.static_stresses[:, j], lw=1.1, ls="--", color="C1", label="static (static loads)")
+        ax.axhline(0.0, color="0.5", lw=0.6)
+        where = f"{spec.part or mon.kind}" + (f", {spec.surface} surface" if spec.surface else "")
+        x, y, z = mon.centre_m
+        ax.set_title(f"({_PANEL_LETTERS[j]}) {spec.name}: {spec.component}, {where}, at ({x:.1f}, {y:.1f}, {z:.1f}) m")
+        ax.set_ylabel(f"{spec.component} ({unit})")
+        ax.grid(True, alpha=0.3)
+    for ax in axes[len(monitors) :]:
+        ax.set_visible(False)
+    for ax in axes[-ncols:]:
+        ax.set_xlabel("time (s)")
+        ax.tick_params(labelbottom=True)
+    fig.suptitle(f"Stresses at the monitoring points (vehicles' part only)\n{_case_label(result)}")
+    handles, labels = axes[0].get_legend_handles_labels()
+    fig.legend(handles, labels, loc="outside lower center", ncol=2, fontsize="small")
     return _save(fig, path)
 
 
@@ -266,14 +308,15 @@ def plot_girder_comparison(rows, path) -> Path:
     return _save(fig, path)
 
 
-def plot_codes(rows, code_rows, path) -> Path:
+def plot_codes(rows, code_rows, path, basis: str = "") -> Path:
     """Horizontal bars: this study's mean and maximum impact factor per grade next to the
     design-code values (``code_rows``: objects with ``.code``, ``.clause``, ``.value``, as from
     :func:`tivbi.response.design_code_table`), like the paper's Fig. 17.
 
     A grade's mean is the sample-weighted mean of ``impact_factor_mean`` over its
     conditions (all speeds and track models), its max the largest ``impact_factor_max``.
-    Returns the path written.
+    ``basis``: what the code values were computed from (span, frequency, axles), shown
+    under the title. Returns the path written.
     """
     table = _Table(rows, "plot_codes")
     code_rows = list(code_rows)
@@ -304,18 +347,19 @@ def plot_codes(rows, code_rows, path) -> Path:
     ax.set_yticks(pos, labels, fontsize="small")
     ax.set_xlim(0.0, 1.15 * max(max(values), 1e-9))
     ax.set_xlabel("impact factor (-)")
-    note = table.samples_note()
-    ax.set_title("Impact factor: this study (coloured) vs design codes (grey)" + (f"\n{note}" if note else ""))
+    notes = "".join(f"\n{n}" for n in (textwrap.fill(basis, 80), table.samples_note()) if n)
+    ax.set_title("Impact factor: this study (coloured) vs design codes (grey)" + notes, fontsize="medium")
     ax.grid(True, axis="x", alpha=0.3)
     return _save(fig, path)
 
 
-def plot_paper_figures(rows, folder, code_rows=None) -> list[Path]:
+def plot_paper_figures(rows, folder, code_rows=None, code_basis: str = "") -> list[Path]:
     """Write every study figure the rows support into ``folder``; returns their paths.
 
     fig12_impact_vs_speed.png (>= 2 speeds), fig13_impact_vs_grade.png (>= 2 grades),
     fig14_2d_vs_3d.png (>= 2 track models and a speed column), fig15_16_girders.png
-    (>= 2 girder variants and a speed column), fig17_codes.png (``code_rows`` given).
+    (>= 2 girder variants and a speed column), fig17_codes.png (``code_rows`` given;
+    ``code_basis`` says what they were computed from, :func:`plot_codes`).
     A study that varies none of these gives an empty list.
     """
     table = _Table(rows, "plot_paper_figures")
@@ -331,7 +375,7 @@ def plot_paper_figures(rows, folder, code_rows=None) -> list[Path]:
     if table.count(VARIANT) >= 2 and table.has(SPEED):
         paths.append(plot_girder_comparison(rows, folder / "fig15_16_girders.png"))
     if code_rows is not None:
-        paths.append(plot_codes(rows, code_rows, folder / "fig17_codes.png"))
+        paths.append(plot_codes(rows, code_rows, folder / "fig17_codes.png", code_basis))
     return paths
 
 
@@ -490,10 +534,18 @@ def _lighter(color: str):
 
 
 def _figure(nrows: int, ncols: int, width_in: float, height_in: float, **kwargs):
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
     from matplotlib.figure import Figure
 
     fig = Figure(figsize=(width_in * ncols, height_in * nrows), layout="constrained")
+    FigureCanvasAgg(fig)
     return fig, list(fig.subplots(nrows, ncols, squeeze=False, **kwargs).ravel())
+
+
+def _legend_below(fig, ax) -> None:
+    """The axes' legend below the figure's plot area (outside it: it covers no curve)."""
+    handles, labels = ax.get_legend_handles_labels()
+    fig.legend(handles, labels, loc="outside lower center", ncol=2 if len(labels) > 3 else 1, fontsize="small")
 
 
 def _note(ax, text: str) -> None:
@@ -509,9 +561,36 @@ def _note(ax, text: str) -> None:
     )
 
 
+def _fit_titles(fig) -> None:
+    """Wrap each title to fit: a suptitle, or an axes title whose axes is alone in
+    its row, inside the figure (it is centred where it is); an axes title beside
+    others to its axes' width (a title wider than that is cut at the figure's
+    edges or runs into the next)."""
+    fig.draw_without_rendering()  # lays the figure out: the axes get their places
+    renderer = fig.canvas.get_renderer()
+    width = fig.bbox.width
+    rows: dict = {}
+    for ax in fig.axes:
+        if ax.get_visible():
+            rows.setdefault(round(ax.bbox.y1), []).append(ax)
+    texts = [(text, None) for text in fig.texts]
+    texts += [(ax.title, None if len(row) == 1 else 1.05 * ax.bbox.width) for row in rows.values() for ax in row]
+    for text, room in texts:
+        for _ in range(4):
+            box = text.get_window_extent(renderer)
+            centre = 0.5 * (box.x0 + box.x1)
+            fits = 0.98 * (room if room is not None else 2.0 * min(centre, width - centre))
+            if box.width <= fits or not text.get_text():
+                break
+            lines = text.get_text().split("\n")
+            chars = max(20, int(max(len(line) for line in lines) * fits / box.width * 0.95))
+            text.set_text("\n".join(textwrap.fill(line, chars) for line in lines))
+
+
 def _save(fig, path) -> Path:
     path = Path(path)
     fmt = path.suffix[1:].lower() or "png"
+    _fit_titles(fig)
     with atomic_path(path) as tmp:
         fig.savefig(tmp, format=fmt, dpi=DPI)
     return path

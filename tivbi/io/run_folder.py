@@ -12,7 +12,16 @@ earlier run beside new ones, nor a ``.pvd`` that mixes two runs.
 :func:`check_out_folder` is the check made before simulating: FOLDER must be
 writable (or creatable), and, where it exists and is not empty, a tivbi run
 folder (it holds ``summary.json``): tivbi will not replace a folder of other
-files (the user's home directory, say).
+files (the user's home directory, say), nor, unless forced, the run of another
+case (its ``summary.json`` holds the inputs; settings of the written output
+only, :data:`OUTPUT_ONLY`, do not make another case).
+
+:func:`run_name` names the default folder ``runs/NAME``: the case's name, then
+the settings in which it differs from the case it was made from (the case file
+or preset): ``paper`` for the preset as shipped, ``paper-speed80-grade-B`` with
+two flags, and a short hash of the differences after the readable part where
+that part does not say everything (a table or list, one vehicle's field, a
+file path, or more than :data:`MAX_SUFFIX` characters).
 """
 
 from __future__ import annotations
@@ -20,6 +29,8 @@ from __future__ import annotations
 import contextlib
 import ctypes
 import errno
+import hashlib
+import json
 import os
 import re
 import shutil
@@ -27,16 +38,54 @@ import tempfile
 from pathlib import Path
 
 from tivbi import validate
+from tivbi.case import differences
 from tivbi.errors import InputError
 
 #: the file that marks a folder as a tivbi run folder
 MARKER = "summary.json"
+#: case settings that change only what is written (the ParaView frames), not the case
+OUTPUT_ONLY = ("output.snapshot_every",)
+#: longest readable suffix of a default run folder name (characters)
+MAX_SUFFIX = 40
+_UNIT = re.compile(r"_(kmh|m|s|hz|n_m2|kg_per_m|pa)$")
 _STAGE = re.compile(r"^\.(?P<name>.+)\.tivbi-(?P<pid>\d+)-[^.]*\.(?P<kind>new|old)$")
 
 
-def check_out_folder(out, field: str = "--out") -> Path:
+def run_name(case, base) -> str:
+    """The default run folder name of ``case``, made from ``base`` (see the module doc)."""
+    diff = case.differences(base, ignore=("name", *OUTPUT_ONLY))
+    labels = [_label(key, here) for key, (here, _) in diff.items()]
+    suffix = re.sub(r"[^A-Za-z0-9._+-]", "_", "-".join(text for text, _ in labels))
+    if not all(complete for _, complete in labels) or len(suffix) > MAX_SUFFIX:
+        text = json.dumps({k: here for k, (here, _) in diff.items()}, sort_keys=True)
+        suffix = f"{suffix[:MAX_SUFFIX].rstrip('-')}-{hashlib.sha1(text.encode()).hexdigest()[:6]}"
+    return f"{case.name}-{suffix}" if suffix else case.name
+
+
+def _label(key: str, value) -> tuple[str, bool]:
+    """A setting in a folder name (``speed80``, ``grade-B``, ``no-static_correction``)
+    and whether that says it all (not for one vehicle's field, a table or list, a path)."""
+    parts = key.split(".")
+    name = _UNIT.sub("", parts[-1])
+    complete = len(parts) == 2
+    if isinstance(value, (list, dict)):
+        return name, False
+    if isinstance(value, bool):
+        return (name if value else f"no-{name}"), complete
+    if isinstance(value, (int, float)):
+        return f"{name}{value:g}", complete
+    if value is None:
+        return f"{name}-auto", complete
+    if "/" in value or "\\" in value or "." in value:
+        return f"{name}-{Path(value).stem}", False
+    return f"{name}-{value}", complete
+
+
+def check_out_folder(out, field: str = "--out", inputs: dict | None = None, force: bool = False) -> Path:
     """``out`` as a Path, if a run may be written there (see the module doc); an
-    InputError naming ``field``, the folder and what is accepted otherwise."""
+    InputError naming ``field``, the folder and what is accepted otherwise. With
+    ``inputs`` (:meth:`Case.to_dict`), an earlier run folder of another case is
+    refused unless ``force``."""
     given = Path(out)
     validate.writable_folder(field, given)
     path = Path(os.path.abspath(given))
@@ -63,7 +112,26 @@ def check_out_folder(out, field: str = "--out") -> Path:
                 f"folder (it has no {MARKER}); tivbi replaces the run folder as a whole, so it "
                 "will not write there: give a new or empty folder, or an earlier tivbi run folder"
             )
+        if inputs is not None and not force and (path / MARKER).is_file():
+            _check_same_case(path / MARKER, inputs, field, given)
     return given
+
+
+def _check_same_case(marker: Path, inputs: dict, field: str, given: Path) -> None:
+    """InputError unless the run folder of ``marker`` holds a run of the case ``inputs``."""
+    again = f"give another {field}, or add --force to replace it"
+    try:
+        stored = json.loads(marker.read_text()).get("inputs")
+        diff = differences(stored, inputs, ignore=OUTPUT_ONLY)
+    except (OSError, ValueError, AttributeError, TypeError, KeyError) as exc:
+        raise InputError(
+            f"{field} = {str(given)!r} holds a run folder whose {MARKER} does not say which case it is "
+            f"({type(exc).__name__}); {again}"
+        ) from None
+    if diff:
+        shown = "; ".join(f"{k}: {there!r} there, {here!r} now" for k, (there, here) in list(diff.items())[:3])
+        more = f" and {len(diff) - 3} more" if len(diff) > 3 else ""
+        raise InputError(f"{field} = {str(given)!r} holds the run of another case ({shown}{more}); {again}")
 
 
 @contextlib.contextmanager

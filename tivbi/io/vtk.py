@@ -1,40 +1,40 @@
-"""ParaView time series of a run: the deformed bridge and the wheels, one pair of .vtu files per snapshot.
+"""ParaView time series of a run: the bridge and the wheels, one pair of .vtu files per snapshot.
 
+The files hold the UNDEFORMED geometry and the displacements as a point field, so
+ParaView's *Warp By Vector* on ``displacement_m`` draws the deformed shape once
+(with the magnification ``scale`` given in the .pvd comment and the .pvd.json).
 :func:`write_series` writes, in ``folder``:
 
 * ``NAME_0000.vtu``, ... the bridge mesh at each snapshot of ``result.snapshots``:
-  shells as VTK_QUAD cells, beams and trusses as VTK_LINE cells; points at the
-  node positions displaced by ``scale`` x the translations; point data
-  ``displacement_m`` (ux, uy, uz), ``rotation_rad`` (rx, ry, rz) and ``uz_m``
-  (true, unscaled values); cell data ``part`` (integer codes, legend below) and
-  the stresses at the element centres (Pa; :mod:`tivbi.fem.stress`):
-  ``von_mises_top_pa``, ``von_mises_bottom_pa``, ``sxx_top_pa``,
-  ``sxx_bottom_pa`` (global x), ``syy_top_pa``, ``syy_bottom_pa`` on shells and
-  ``axial_force_n`` (tension positive) on beams and trusses; zero on the other
-  kind of cell.
-* ``NAME_wheels_0000.vtu``, ... the wheels as VTK_VERTEX points at
-  (x, y, z_deck + scale x uz_deck), with point data ``contact_force_n`` (tyre
-  force on the road, N, compression positive, static load included),
-  ``wheel`` (its index in the result's wheel arrays) and ``in_contact`` (1 or 0).
-  ``z_deck`` is the deck surface height under the wheel (the deck element's
-  interpolated node z; wheels on the approach take the height of the nearest
-  deck end), ``uz_deck`` the deck's vertical displacement there (0 off the deck).
+  shells as VTK_QUAD cells, beams and trusses as VTK_LINE cells, points at the
+  undeformed node positions (m); point data ``displacement_m`` (ux, uy, uz, m);
+  cell data ``part`` (integer codes, legend in the .pvd) and, at the element
+  centres, the fields of :data:`CELL_FIELDS` (stresses in Pa, tension positive,
+  :mod:`tivbi.fem.stress`; a field is zero on the cells it does not apply to).
+* ``NAME_wheels_0000.vtu``, ... the wheels as VTK_VERTEX points on the undeformed
+  deck surface (x, y, z_deck); point data ``displacement_m`` (0, 0, uz_deck), so the
+  same Warp By Vector puts them on the deflected deck, ``contact_force_n`` (tyre
+  force on the road, N, compression positive, static load included), ``wheel``
+  (its index in the result's wheel arrays; names by axle in the .pvd.json) and
+  ``in_contact`` (1 or 0). ``z_deck`` is the deck surface height under the wheel
+  (wheels on the approach take the height of the nearest deck end), ``uz_deck``
+  the deck's vertical displacement there (0 off the deck).
 * ``NAME.pvd``: the collection ParaView opens, two datasets per time step
-  (``part="0"`` the bridge, ``part="1"`` the wheels), ``timestep`` in s. The
-  part-code legend and the scale are in a comment at its top.
-* ``NAME.pvd.json``: the same legend, the scale, the times and the file names,
-  for scripts (meshio does not write VTK field data, so the .vtu files carry
-  only the codes).
+  (``part="0"`` the bridge, ``part="1"`` the wheels), ``timestep`` in s; a comment
+  at its top gives the part codes and the magnification.
+* ``NAME.pvd.json``: for scripts and ``tivbi show``: the part codes, the fields and
+  their units, the wheel names, the magnification, the times, the file names and
+  the total size in bytes.
 
-``scale`` magnifies the displacements drawn (the data arrays stay true); by
-default it is chosen so the largest displacement of the series is drawn as
-``AUTO_SCALE_FRACTION`` of the model's largest dimension. ``scale=0`` writes the
-undeformed geometry, for ParaView's Warp By Vector on ``displacement_m``.
-Every file is written to a temporary name in ``folder`` and renamed into place;
-frames of an earlier series of the same name that the new one does not list are
-deleted. (A kill midway can still leave the old ``.pvd`` beside some new frames;
-``tivbi run`` writes its whole run folder aside and moves it into place, see
-:mod:`tivbi.io.run_folder`.)
+Field values are float32 (7 significant digits; coordinates to about 2 um on a
+30 m bridge), zlib-compressed: about 0.1 MB per frame at h = 1 m (see
+:func:`write_series`). ``scale`` (dimensionless) is by default chosen so the
+largest displacement of the series is drawn as ``AUTO_SCALE_FRACTION`` of the
+model's largest dimension. Every file is written to a temporary name in
+``folder`` and renamed into place; frames of an earlier series of the same name
+that the new one does not list are deleted. (A kill midway can still leave the
+old ``.pvd`` beside some new frames; ``tivbi run`` writes its whole run folder
+aside and moves it into place, see :mod:`tivbi.io.run_folder`.)
 """
 
 from __future__ import annotations
@@ -48,13 +48,50 @@ from pathlib import Path
 
 import numpy as np
 
+from tivbi import progress
 from tivbi.errors import InputError
-from tivbi.fem.stress import von_mises
+from tivbi.fem.stress import von_mises, web_shear
 from tivbi.io.results import atomic_path
+from tivbi.io.wheels import result_wheel_names
 from tivbi.mesh import PARTS
+from tivbi.vbi import DeckSurface
 
 AUTO_SCALE_FRACTION = 0.03
+FORMAT_VERSION = 2
+#: bytes a frame takes per mesh node (float32, zlib): 0.11 MB at 2 212 nodes (h = 1 m),
+#: 0.72 MB at 14 756 nodes (h = 0.25 m), measured on the paper girder
+FRAME_BYTES_PER_NODE = 50
+#: the size (MB) a run's default series is kept within (:func:`frames_within`)
+DEFAULT_SERIES_MB = 200.0
+
+
+def frames_within(model, frames: int, megabytes: float = DEFAULT_SERIES_MB) -> int:
+    """The number of frames, at most ``frames`` and at least 1, whose series on
+    ``model`` stays within ``megabytes`` MB (FRAME_BYTES_PER_NODE a node a frame):
+    60 frames at h = 0.25 m (about 44 MB), 19 at h = 0.0625 m on the paper girder."""
+    per_frame = FRAME_BYTES_PER_NODE * len(model.nodes)
+    return max(1, min(int(frames), int(megabytes * 1e6 // per_frame)))
+
+
 _TIME_RTOL = 1e-6  # a snapshot time matches a step of result.t_s within this fraction of a step
+_FLOAT = np.float32
+
+#: the bridge cell fields: name -> (what it is, unit, signed); stresses at the element centres
+CELL_FIELDS = {
+    "von_mises_top_pa": ("von Mises stress, shell top surface", "Pa", False),
+    "von_mises_bottom_pa": ("von Mises stress, shell bottom surface", "Pa", False),
+    "sigma_xx_top_pa": ("normal stress along x (span), shell top surface", "Pa", True),
+    "sigma_xx_bottom_pa": ("normal stress along x (span), shell bottom surface", "Pa", True),
+    "sigma_yy_top_pa": ("normal stress along y (across), shell top surface", "Pa", True),
+    "sigma_yy_bottom_pa": ("normal stress along y (across), shell bottom surface", "Pa", True),
+    "tau_web_mid_pa": ("web in-plane shear (horizontal-vertical), mid-surface; 0 on slabs", "Pa", True),
+    "axial_force_n": ("beam and truss axial force, tension positive", "N", True),
+}
+#: the point fields of the bridge and the wheels: name -> (what it is, unit, signed)
+POINT_FIELDS = {
+    "displacement_m": ("displacement ux, uy, uz", "m", True),
+    "contact_force_n": ("tyre force on the road, compression positive (wheels)", "N", True),
+}
 
 
 def write_series(result, model, folder, name: str = "bridge", scale: float | None = None) -> Path:
@@ -62,11 +99,11 @@ def write_series(result, model, folder, name: str = "bridge", scale: float | Non
 
     ``result``: a :class:`tivbi.vbi.Result` with snapshots (``output.snapshot_every > 0``);
     ``model``: the :class:`tivbi.fem.Model` it ran on (``tivbi.pipeline.bridge_of(case.bridge).model``);
-    ``name``: file-name stem; ``scale``: displacement magnification of the drawn
-    geometry (dimensionless, >= 0; None: automatic, see the module doc).
+    ``name``: file-name stem; ``scale``: the displacement magnification for drawing
+    (dimensionless, >= 0; None: automatic, see the module doc); the files hold the
+    undeformed geometry and the true displacements whatever the scale. A progress
+    bar runs over the frames, and a line gives their number and size (MB).
     """
-    from tivbi.vbi import DeckSurface
-
     if not result.snapshots:
         raise InputError(
             "result.snapshots is empty: run the case with output.snapshot_every > 0 "
@@ -86,49 +123,37 @@ def write_series(result, model, folder, name: str = "bridge", scale: float | Non
     folder = Path(folder)
     folder.mkdir(parents=True, exist_ok=True)
     width = max(4, len(str(len(times) - 1)))
-    files = []
-    for k, (u, j) in enumerate(zip(fields, steps)):
-        bridge_file = f"{name}_{k:0{width}d}.vtu"
-        wheels_file = f"{name}_wheels_{k:0{width}d}.vtu"
-        _write_bridge(folder / bridge_file, model, u, scale, cells, codes)
-        _write_wheels(folder / wheels_file, result, deck, u, j, scale)
-        files.append((bridge_file, wheels_file))
+    files, size = [], 0
+    with progress.bar(len(times), f"writing {len(times)} ParaView frames", unit="frame") as bar:
+        for k, (u, j) in enumerate(zip(fields, steps)):
+            bridge_file = f"{name}_{k:0{width}d}.vtu"
+            wheels_file = f"{name}_wheels_{k:0{width}d}.vtu"
+            _write_bridge(folder / bridge_file, model, u, cells, codes)
+            _write_wheels(folder / wheels_file, result, deck, u, j)
+            files.append((bridge_file, wheels_file))
+            size += (folder / bridge_file).stat().st_size + (folder / wheels_file).stat().st_size
+            bar.update(1)
     legend = {"part_codes": dict(enumerate(part_names)), "datasets": {"0": "bridge", "1": "wheels"}, "scale": scale}
     side = {
         "format": "tivbi.vtk-series",
-        "version": 1,
+        "version": FORMAT_VERSION,
         "case": result.case.name,
         "method": result.method,
         **legend,
+        "geometry": "undeformed; Warp By Vector on displacement_m with the scale factor 'scale' draws the deformation",
         "times_s": times,
         "files": files,
-        "point_data": {
-            "bridge": {
-                "displacement_m": "ux, uy, uz (m)",
-                "rotation_rad": "rx, ry, rz (rad)",
-                "uz_m": "vertical displacement, upward positive (m)",
-            },
-            "bridge_cells": {
-                "von_mises_top_pa": "von Mises stress, shell top surface (Pa)",
-                "von_mises_bottom_pa": "von Mises stress, shell bottom surface (Pa)",
-                "sxx_top_pa": "global sxx, top (Pa)",
-                "sxx_bottom_pa": "global sxx, bottom (Pa)",
-                "syy_top_pa": "global syy, top (Pa)",
-                "syy_bottom_pa": "global syy, bottom (Pa)",
-                "axial_force_n": "beam/truss axial force, tension positive (N)",
-            },
-            "wheels": {
-                "contact_force_n": "tyre force on the road, compression positive (N)",
-                "wheel": "wheel index",
-                "in_contact": "1 in contact, 0 lifted off",
-            },
-        },
+        "bytes": size,
+        "wheel_names": result_wheel_names(result),
+        "cell_data": {k: f"{what} ({unit})" for k, (what, unit, _) in CELL_FIELDS.items()},
+        "point_data": {k: f"{what} ({unit})" for k, (what, unit, _) in POINT_FIELDS.items()},
     }
     pvd = folder / f"{name}.pvd"
     with atomic_path(pvd.with_name(pvd.name + ".json")) as tmp:
         tmp.write_text(json.dumps(side, indent=1) + "\n")
     _write_pvd(pvd, times, files, legend)
     _remove_stale_frames(folder, name, files)
+    progress.note(f"{len(files)} ParaView frames ({folder.name}/{pvd.name}): {size / 1e6:.1f} MB")
     return pvd
 
 
@@ -196,26 +221,22 @@ def _cells(model):
 
 
 def cell_stresses(model, u) -> dict[str, np.ndarray]:
-    """Per cell of :func:`_cells`' order (shells, then beams and trusses) the
-    stress fields of a displacement u (n, 6): see the module doc."""
+    """The :data:`CELL_FIELDS` of a displacement field u (n, 6), per cell in
+    :func:`_cells`' order (shells, then beams, then trusses): stresses in Pa, forces in N."""
     n_lines = len(model.beams) + len(model.trusses)
-    out = {}
     shells = {}
     if len(model.shells):
         for surface in ("top", "bottom"):
             s = model.shell_stress(u, surface)
             shells[f"von_mises_{surface}_pa"] = von_mises(s)
-            shells[f"sxx_{surface}_pa"] = s[:, 0, 0]
-            shells[f"syy_{surface}_pa"] = s[:, 1, 1]
-    for name in (
-        "von_mises_top_pa",
-        "von_mises_bottom_pa",
-        "sxx_top_pa",
-        "sxx_bottom_pa",
-        "syy_top_pa",
-        "syy_bottom_pa",
-    ):
-        out[name] = np.concatenate([shells.get(name, np.zeros(0)), np.zeros(n_lines)])
+            shells[f"sigma_xx_{surface}_pa"] = s[:, 0, 0]
+            shells[f"sigma_yy_{surface}_pa"] = s[:, 1, 1]
+        shells["tau_web_mid_pa"] = web_shear(model, model.shell_stress(u, "mid"))
+    out = {
+        name: np.concatenate([shells.get(name, np.zeros(len(model.shells))), np.zeros(n_lines)])
+        for name in CELL_FIELDS
+        if name != "axial_force_n"
+    }
     axial = np.zeros(n_lines)
     if len(model.beams):
         axial[: len(model.beams)] = model.beam_forces(u)[:, 1, 0]
@@ -225,30 +246,33 @@ def cell_stresses(model, u) -> dict[str, np.ndarray]:
     return out
 
 
-def _write_bridge(path: Path, model, u, scale, cells, codes) -> None:
+def _write_bridge(path: Path, model, u, cells, codes) -> None:
     import meshio
 
-    point_data = {"displacement_m": u[:, :3], "rotation_rad": u[:, 3:], "uz_m": u[:, 2]}
     split = np.cumsum([len(c) for _, c in cells])[:-1]
-    cell_data = {"part": codes, **{k: np.split(v, split) for k, v in cell_stresses(model, u).items()}}
-    mesh = meshio.Mesh(model.nodes + scale * u[:, :3], cells, point_data=point_data, cell_data=cell_data)
+    cell_data = {"part": codes}
+    cell_data.update({k: np.split(v.astype(_FLOAT), split) for k, v in cell_stresses(model, u).items()})
+    mesh = meshio.Mesh(
+        model.nodes.astype(_FLOAT), cells, point_data={"displacement_m": u[:, :3].astype(_FLOAT)}, cell_data=cell_data
+    )
     with atomic_path(path) as tmp:
         mesh.write(tmp, file_format="vtu", binary=True, compression="zlib")
 
 
-def _write_wheels(path: Path, result, deck, u, step, scale) -> None:
+def _write_wheels(path: Path, result, deck, u, step) -> None:
     import meshio
 
     x = np.asarray(result.wheel_x_m[step], dtype=float)
     y = np.asarray(result.wheel_y_m, dtype=float)
-    uz = deck.points(x, y).deflection(u.ravel())
-    points = np.c_[x, y, _deck_z(deck, x, y) + scale * uz]
     n = len(x)
+    uz = deck.points(x, y).deflection(u.ravel())
     point_data = {
-        "contact_force_n": np.asarray(result.contact_forces_n[step], dtype=float),
+        "displacement_m": np.c_[np.zeros((n, 2)), uz].astype(_FLOAT),
+        "contact_force_n": np.asarray(result.contact_forces_n[step], dtype=_FLOAT),
         "wheel": np.arange(n, dtype=np.int32),
         "in_contact": np.asarray(result.in_contact[step]).astype(np.int8),
     }
+    points = np.c_[x, y, _deck_z(deck, x, y)].astype(_FLOAT)
     mesh = meshio.Mesh(points, [("vertex", np.arange(n).reshape(-1, 1))], point_data=point_data)
     with atomic_path(path) as tmp:
         mesh.write(tmp, file_format="vtu", binary=True, compression="zlib")
@@ -274,7 +298,8 @@ def _write_pvd(path: Path, times, files, legend) -> None:
     codes = ", ".join(f"{c} = {n}" for c, n in legend["part_codes"].items())
     note = (
         f' tivbi series: part="0" bridge mesh, part="1" wheels. Bridge cell data \'part\' codes: {codes}. '
-        f"Geometry drawn with displacements x {legend['scale']:.6g} (data arrays unscaled). "
+        "Geometry undeformed: apply Warp By Vector on displacement_m with scale factor "
+        f"{legend['scale']:.6g} to draw the displacements magnified x {legend['scale']:.6g}. "
     )
     root.append(ET.Comment(note.replace("--", "- -")))
     coll = ET.SubElement(root, "Collection")

@@ -113,7 +113,8 @@ class SectionFit:
         m, c, nc = self.node_mass, self.column, self.n_columns
         v0 = np.bincount(c, m * u[:, 1], nc) / self.column_mass
         w0 = np.bincount(c, m * u[:, 2], nc) / self.column_mass
-        theta = np.bincount(c, m * (-self.dz * u[:, 1] + self.dy * u[:, 2]), nc) / self.column_inertia
+        twist = np.bincount(c, m * (-self.dz * u[:, 1] + self.dy * u[:, 2]), nc)
+        theta = np.divide(twist, self.column_inertia, out=np.zeros(nc), where=self.column_inertia > 0)  # beam lines: 0
         ry = u[:, 1] - v0[c] + theta[c] * self.dz
         rz = u[:, 2] - w0[c] - theta[c] * self.dy
         residual = m * (ry**2 + rz**2)

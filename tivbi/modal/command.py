@@ -4,14 +4,21 @@ from __future__ import annotations
 
 import argparse
 
+from tivbi import validate
+from tivbi.case import BridgeCase, field_default
 from tivbi.errors import InputError
+
+#: the defaults of a case's [bridge] table, so `tivbi modes` shows the bridge `tivbi run` simulates
+PRESET, H_M, VARIANT = (field_default(BridgeCase, name) for name in ("preset", "h_m", "variant"))
 
 
 def add_modes_arguments(parser: argparse.ArgumentParser) -> None:
     """Arguments of ``tivbi modes``."""
-    parser.add_argument("--bridge", default="paper", help="bridge preset (default paper)")
-    parser.add_argument("--h", type=float, default=0.5, help="element size, m (default 0.5, the paper's mesh)")
-    parser.add_argument("--variant", default="corrugated", help="corrugated (default), flat-web or steel-bottom")
+    parser.add_argument("--bridge", default=PRESET, help=f"bridge preset (default {PRESET})")
+    parser.add_argument(
+        "--h", type=float, default=H_M, help=f"element size, m (default {H_M:g}, a case's default bridge.h_m)"
+    )
+    parser.add_argument("--variant", default=VARIANT, help=f"corrugated, flat-web or steel-bottom (default {VARIANT})")
     parser.add_argument("--k", type=int, default=10, help="number of modes (default 10)")
     parser.add_argument(
         "--out", default=None, metavar="DIR", help="write modes.vtu, modes.md, modes.json and mode_NN.png there"
@@ -21,7 +28,7 @@ def add_modes_arguments(parser: argparse.ArgumentParser) -> None:
 
 def add_convergence_arguments(parser: argparse.ArgumentParser) -> None:
     """Arguments of ``tivbi convergence``."""
-    parser.add_argument("--bridge", default="paper", help="bridge preset (default paper)")
+    parser.add_argument("--bridge", default=PRESET, help=f"bridge preset (default {PRESET})")
     parser.add_argument(
         "--sizes",
         type=float,
@@ -30,7 +37,9 @@ def add_convergence_arguments(parser: argparse.ArgumentParser) -> None:
         metavar="H",
         help="element sizes, m (default 1 0.5 0.25 0.125; the three finest in a common ratio)",
     )
-    parser.add_argument("--variant", default="corrugated", help="corrugated (default), flat-web or steel-bottom")
+    parser.add_argument(
+        "--variant", help=f"corrugated, flat-web or steel-bottom (default {VARIANT}; with --response: the case's)"
+    )
     parser.add_argument("--k", type=int, default=3, help="modes to track (default 3)")
     parser.add_argument(
         "--out",
@@ -46,7 +55,7 @@ def _check(args) -> None:
 
     if args.bridge not in bridge_names():
         raise InputError(f"--bridge = {args.bridge!r}: must be one of {', '.join(bridge_names())}")
-    if args.variant not in VARIANTS:
+    if args.variant is not None and args.variant not in VARIANTS:
         raise InputError(f"--variant = {args.variant!r}: must be one of {', '.join(VARIANTS)}")
     if args.k < 1:
         raise InputError(f"--k = {args.k!r}: the number of modes must be >= 1")
@@ -64,6 +73,8 @@ def run_modes(args: argparse.Namespace) -> int:
     from tivbi.presets import build_bridge
 
     _check(args)
+    if args.out is not None:
+        validate.writable_folder("--out", args.out)  # before the modes: a bad --out fails at once
     b = build_bridge(args.bridge, h=args.h, variant=args.variant)
     print(f"{args.bridge} bridge, {args.variant}, h = {args.h:g} m: {b.mesh.n_nodes} nodes, {b.mesh.n_dof} DOF")
     table = modal_table(b.model, args.k)
@@ -99,12 +110,13 @@ def run_convergence(args: argparse.Namespace) -> int:
     from tivbi.modal.convergence import convergence_study, plot_convergence
 
     _check(args)
+    validate.writable_folder("--out", args.out)  # before the study: a bad --out fails at once
 
     def progress(h, dof, seconds):
         print(f"  h = {h:g} m: {dof} DOF, {seconds:.1f} s", flush=True)
 
     try:
-        conv = convergence_study(args.sizes, args.k, args.variant, args.bridge, progress=progress)
+        conv = convergence_study(args.sizes, args.k, args.variant or VARIANT, args.bridge, progress=progress)
     except ValueError as exc:
         raise InputError(str(exc)) from None
     out = Path(args.out)

@@ -32,6 +32,8 @@ EN_1991_2_AS_QUOTED = {"shear": 0.2, "moment": 0.4}
 PAPER_SPAN_M = 30.0
 PAPER_FREQUENCY_HZ = 4.84
 PAPER_AXLES = 2
+#: relative tolerance on the span within which the paper's EN 1991-2 reading (30 m) is shown
+EN_SPAN_REL_TOL = 0.01
 
 
 class CodeRow(NamedTuple):
@@ -152,9 +154,12 @@ def en_1991_2_as_quoted(effect: str) -> float:
 def design_code_table(
     span_m: float = PAPER_SPAN_M, frequency_hz: float = PAPER_FREQUENCY_HZ, axles: int = PAPER_AXLES
 ) -> list[CodeRow]:
-    """Every code's impact factor for a bridge of span ``span_m``, first frequency ``frequency_hz``
-    and a vehicle with ``axles`` axles, in the order of the paper's Fig. 17 discussion."""
-    return [
+    """Every code's impact factor for a bridge of span ``span_m`` (m), first vertical bending
+    frequency ``frequency_hz`` (Hz) and a vehicle with ``axles`` axles, in the order of the
+    paper's Fig. 17 discussion. The EN 1991-2 rows are the paper's reading for its 30 m
+    bridge, not computed (:func:`en_1991_2_as_quoted`): they are included only for a
+    span of 30 m (within :data:`EN_SPAN_REL_TOL`), never claimed for another bridge."""
+    rows = [
         CodeRow("JTG D60-2015 (China)", "4.3.2", jtg_d60_2015(frequency_hz)),
         CodeRow("JRA SHB (Japan), steel", "Part I 2.2.3", japan_jra(span_m)),
         CodeRow("AASHTO LRFD 2012 (USA)", "Table 3.6.2.1-1", aashto_lrfd_2012("other")),
@@ -162,9 +167,13 @@ def design_code_table(
         CodeRow("AASHTO Standard 2002 (USA)", "3.8.2.1", aashto_standard(span_m)),
         CodeRow("OHBDC 1991 (Canada)", "Sec. 2 (DLA)", ohbdc_1991(axles)),
         CodeRow("DIN 1072:1985 (Germany)", "3.3.4", din_1072(span_m)),
-        CodeRow("EN 1991-2, shear (paper, 30 m)", "4.3 (in LM1)", en_1991_2_as_quoted("shear")),
-        CodeRow("EN 1991-2, moment (paper, 30 m)", "4.3 (in LM1)", en_1991_2_as_quoted("moment")),
     ]
+    if math.isclose(_positive(span_m, "span_m", "m"), PAPER_SPAN_M, rel_tol=EN_SPAN_REL_TOL):
+        rows += [
+            CodeRow("EN 1991-2, shear (paper, 30 m)", "4.3 (in LM1)", en_1991_2_as_quoted("shear")),
+            CodeRow("EN 1991-2, moment (paper, 30 m)", "4.3 (in LM1)", en_1991_2_as_quoted("moment")),
+        ]
+    return rows
 
 
 def add_cli_arguments(parser) -> None:
@@ -205,6 +214,8 @@ def run_cli(args) -> int:
     print(f"  {'code':<{width_code}}  {'clause':<{width_clause}}  mu")
     for r in rows:
         print(f"  {r.code:<{width_code}}  {r.clause:<{width_clause}}  {r.value:.3f}")
+    if not any(r.code.startswith("EN 1991-2") for r in rows):
+        print("  (EN 1991-2: the paper's 0.2 shear / 0.4 moment are its reading for a 30 m span; not shown)")
     return 0
 
 

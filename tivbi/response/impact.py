@@ -17,6 +17,11 @@ static wheel loads at the same vehicle positions (both downward positive).
     minimum with prominence >= ``VALLEY_PROMINENCE`` x f_dmax); if the peak
     ends the record, the last valley before it.
 
+A method that does not apply to a record (Eq. 9 on a record without a vibration
+valley: heavy damping, a slow crossing) raises :class:`ImpactFactorUndefined`, an
+InputError whose message says why; :func:`tivbi.pipeline.impact_factors` reports
+that method as not defined and keeps the others.
+
 Record edges. A zero-phase filter needs signal beyond both ends; padding by
 plain reflection either shifts the level (odd) or breaks the slope (even) of a
 vibration cut at an arbitrary phase, and the filter turns that into a fake
@@ -62,6 +67,10 @@ AUTO_GRID_POINTS = 48
 PAD_CUTOFF_PERIODS = 4.0
 VALLEY_PROMINENCE = 1e-3
 _UNIFORM_RTOL = 1e-6
+
+
+class ImpactFactorUndefined(InputError):
+    """The impact factor by this method is not defined for this record (the message says why)."""
 
 
 @dataclass(frozen=True, eq=False)
@@ -292,7 +301,7 @@ def _jtg_j21(t, dynamic, i_peak: int, common: dict) -> ImpactFactor:
 
     f_dmax = float(dynamic[i_peak])
     if not f_dmax > 0.0:
-        raise InputError(
+        raise ImpactFactorUndefined(
             f"dynamic_m: its maximum is {f_dmax!r} m; method 'jtg-j21' needs a positive (downward) peak deflection"
         )
     valleys, _ = find_peaks(-dynamic, prominence=VALLEY_PROMINENCE * f_dmax)
@@ -302,7 +311,7 @@ def _jtg_j21(t, dynamic, i_peak: int, common: dict) -> ImpactFactor:
     elif before.size:
         i_valley = int(before[-1])
     else:
-        raise InputError(
+        raise ImpactFactorUndefined(
             "dynamic_m: no vibration valley (local minimum with prominence >= "
             f"{VALLEY_PROMINENCE:g} x the peak {f_dmax:.6g} m) around the peak; method 'jtg-j21' "
             "needs an oscillating record"
@@ -310,7 +319,7 @@ def _jtg_j21(t, dynamic, i_peak: int, common: dict) -> ImpactFactor:
     f_dmin = float(dynamic[i_valley])
     center = 0.5 * (f_dmax + f_dmin)
     if not center > 0.0:
-        raise InputError(
+        raise ImpactFactorUndefined(
             f"dynamic_m: the amplitude centre (f_dmax + f_dmin)/2 = {center!r} m at the peak must be "
             "positive for method 'jtg-j21'"
         )
@@ -384,7 +393,7 @@ def _check_signals(t, dynamic_m, static_m):
         )
     static_max = float(static.max())
     if not static_max > 0.0:
-        raise InputError(
+        raise ImpactFactorUndefined(
             f"static_m: its maximum is {static_max!r} m; must be positive (downward deflection "
             "under the static wheel loads)"
         )

@@ -25,11 +25,12 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from tivbi.roughness.plot import plot_grades
+    from tivbi.roughness.plot import image_path, plot_grades
 
     grades = tuple(g.strip() for g in args.grades.split(",") if g.strip())
     if not grades:
         raise InputError(f"--grades={args.grades!r} names no class; accepted: A-H, comma-separated")
+    image_path("--out", args.out)
     plot_grades(
         grades,
         tracks=args.tracks,

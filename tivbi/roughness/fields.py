@@ -16,6 +16,7 @@ import numpy as np
 
 from tivbi import validate
 from tivbi.errors import InputError
+from tivbi.resources import check_memory
 from tivbi.roughness.harmonics import HarmonicSum
 from tivbi.roughness.psd import (
     DEFAULT_BAND_CPM,
@@ -28,6 +29,28 @@ from tivbi.roughness.psd import (
 TRACK_MODELS = ("2d", "3d", "coherent", "surface")
 """'2d': left = right; '3d': independent tracks; 'coherent': Loehe-Zehelein coherence
 between the tracks; 'surface': isotropic Gaussian surface r(x, y)."""
+
+
+#: memory per harmonic while a road is synthesised (bytes): the bins, phases and
+#: amplitudes, and per track and derivative a HarmonicSum's padded FFT grid (2N complex)
+#: with its FFT temporaries (peak measured with tracemalloc at 2^20 harmonics: 368 B
+#: for 'coherent', 313 B for '3d')
+BYTES_PER_HARMONIC = 400.0
+#: longest tyre contact patch (m) a moving average may stand for: truck tyre footprints
+#: are 0.15-0.4 m long; a 1 m average already halves the road's 1 m waves and removes
+#: every wave shorter than it, so a longer one would average the road away
+MAX_PATCH_M = 1.0
+
+
+def check_patch_m(name: str, value) -> float:
+    """A tyre contact-patch length (m) for a moving average: 0 (none) to MAX_PATCH_M."""
+    value = validate.number(name, value, minimum=0.0, unit="m")
+    if value > MAX_PATCH_M:
+        raise InputError(
+            f"{name} = {value:g} m: longer than a tyre contact patch; a moving average over it removes every "
+            f"road wave shorter than {value:g} m (the road is averaged away); accepted: 0 to {MAX_PATCH_M:g} m"
+        )
+    return value
 
 
 def check_seed(seed) -> int:
@@ -106,9 +129,14 @@ class Roughness:
         set_("grade", None if self.grade is None else self.grade.upper())
         if isinstance(self.n_harmonics, bool) or not isinstance(self.n_harmonics, Integral) or self.n_harmonics < 16:
             raise InputError(f"n_harmonics={self.n_harmonics!r} must be an integer >= 16")
+        check_memory(
+            f"n_harmonics = {self.n_harmonics}: the road's harmonics",
+            BYTES_PER_HARMONIC * float(self.n_harmonics),
+            "accepted: fewer harmonics (the default 4096 repeats the road only after 1.45 km)",
+        )
         set_("track_m", finite_number("track_m", self.track_m, positive=True))
         set_("lane_center_m", finite_number("lane_center_m", self.lane_center_m))
-        set_("patch_m", finite_number("patch_m", self.patch_m, nonnegative=True))
+        set_("patch_m", check_patch_m("patch_m", self.patch_m))
         if self.tracks == "coherent":
             if self.coherence is None:
                 if self.grade is None:

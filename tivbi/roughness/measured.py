@@ -8,7 +8,7 @@ import numpy as np
 
 from tivbi import validate
 from tivbi.errors import InputError
-from tivbi.roughness.fields import finite_number, left_track_mask
+from tivbi.roughness.fields import check_patch_m, finite_number, left_track_mask
 
 
 @dataclass(frozen=True, eq=False)
@@ -45,7 +45,7 @@ class MeasuredRoughness:
             object.__setattr__(self, name, value)
         object.__setattr__(self, "track_m", finite_number("track_m", self.track_m, positive=True))
         object.__setattr__(self, "lane_center_m", finite_number("lane_center_m", self.lane_center_m))
-        object.__setattr__(self, "patch_m", finite_number("patch_m", self.patch_m, nonnegative=True))
+        object.__setattr__(self, "patch_m", check_patch_m("patch_m", self.patch_m))
         if self.patch_m >= x[-1] - x[0]:
             raise InputError(f"patch_m={self.patch_m} m must be shorter than the record ({x[-1] - x[0]} m)")
         dx = np.diff(x)

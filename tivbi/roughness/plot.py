@@ -6,7 +6,32 @@ from pathlib import Path
 
 import numpy as np
 
+from tivbi import progress
 from tivbi.errors import InputError
+from tivbi.resources import check_memory
+
+#: memory per plotted sample and grade (bytes): the two track profiles and matplotlib's
+#: copies of the line paths (peak measured with tracemalloc: 135 B)
+PLOT_BYTES_PER_SAMPLE = 150.0
+#: time per plotted sample and grade (s): evaluating the tracks and drawing them
+#: (measured on 2 cores: 1.5e-6 s)
+PLOT_SECONDS_PER_SAMPLE = 2e-6
+
+
+def image_path(field: str, path) -> Path:
+    """``path`` as a Path with an image format matplotlib writes (png, pdf, svg, ...)
+    in an existing folder; InputError naming ``field`` otherwise."""
+    from matplotlib.figure import Figure
+
+    p = Path(path)
+    formats = sorted(Figure().canvas.get_supported_filetypes())
+    if p.suffix.lower().lstrip(".") not in formats:
+        raise InputError(
+            f"{field} = {str(p)!r}: not an image file name; accepted: a name ending in .{', .'.join(formats)}"
+        )
+    if not p.parent.is_dir():
+        raise InputError(f"{field} = {str(p)!r}: folder {str(p.parent)!r} does not exist")
+    return p
 
 
 def _new_axes(rows: int, height_in: float):
@@ -38,7 +63,7 @@ def plot_tracks(roughness, x_m=None, *, ax=None, path=None, title: str | None = 
     if title is not None:
         ax.set_title(title)
     if path is not None:
-        fig.savefig(Path(path), dpi=150)
+        fig.savefig(image_path("path", path), dpi=150)
     return fig
 
 
@@ -68,12 +93,22 @@ def plot_grades(
         raise InputError("grades must name at least one ISO 8608 class")
     if not (np.isfinite(length_m) and length_m > 0 and np.isfinite(dx_m) and 0 < dx_m <= length_m):
         raise InputError(f"length_m={length_m} and dx_m={dx_m} must satisfy 0 < dx_m <= length_m")
+    if path is not None:
+        path = image_path("path", path)
+    samples = float(np.floor(length_m / dx_m + 0.5)) + 1.0
+    check_memory(
+        f"length_m = {length_m:g} m every dx_m = {dx_m:g} m: {samples:.3g} samples x {len(grades)} grade(s)",
+        PLOT_BYTES_PER_SAMPLE * samples * len(grades),
+        "accepted: a shorter length_m or a larger dx_m",
+    )
     roads = [Roughness(grade=g, tracks=tracks, seed=seed + i, **roughness_options) for i, g in enumerate(grades)]
     x = np.arange(0.0, length_m + 0.5 * dx_m, dx_m)
     fig, axes = _new_axes(len(roads), 2.4)
-    for ax, road in zip(axes, roads):
-        plot_tracks(road, x, ax=ax, title=f"grade {road.grade} ({tracks}, seed {road.seed})")
-        ax.label_outer()
-    if path is not None:
-        fig.savefig(Path(path), dpi=150)
+    seconds = PLOT_SECONDS_PER_SAMPLE * samples * len(grades)
+    with progress.phase(f"plotting {x.size} samples x {len(roads)} grade(s) (about {seconds:.0f} s)"):
+        for ax, road in zip(axes, roads):
+            plot_tracks(road, x, ax=ax, title=f"grade {road.grade} ({tracks}, seed {road.seed})")
+            ax.label_outer()
+        if path is not None:
+            fig.savefig(path, dpi=150)
     return fig

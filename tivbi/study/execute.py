@@ -13,6 +13,15 @@ temporary files. Runs are pure functions of their case; BLAS is pinned to one
 thread inside a run, so serial, process and Dask executors give bit-identical
 numbers. When a run fails, no further runs start; those finished are saved and
 the error names the failed run.
+
+Worker processes (processes, a local Dask cluster): at most one per run left, and
+refused (ResourceError, with the estimate) when they would need more memory than
+``TIVBI_MEMORY_GB`` allows (:mod:`tivbi.resources`): :data:`WORKER_BASE_BYTES` each,
+checked before anything runs, and that plus the bridge's model (``BYTES_PER_DOF``
+per DOF of the largest bridge) once the first run per bridge has given its DOF,
+before the workers start. A Dask scheduler (``scheduler``) is connected to before
+any run; one that does not answer within :data:`SCHEDULER_TIMEOUT_S` is an
+InputError.
 """
 
 from __future__ import annotations
@@ -29,6 +38,11 @@ import numpy as np
 from tivbi import validate
 from tivbi.errors import CorruptFileError, InputError
 from tivbi.pipeline import forget_bridges, run_case, tabulated
+from tivbi.presets.from_mesh import BYTES_PER_DOF
+from tivbi.progress import bar as progress_bar
+from tivbi.progress import note
+from tivbi.resources import GIB, check_memory, memory_limit_bytes
+from tivbi.study.codes import study_bases, write_bases
 from tivbi.study.spec import Study, Task
 
 EXECUTORS = ("serial", "processes", "dask")
@@ -36,6 +50,11 @@ EXECUTORS = ("serial", "processes", "dask")
 BRIDGE_STORE = "bridges"
 #: what marks a folder as a study folder (one of them)
 STUDY_MARKERS = ("runs", "summary.csv", "study.h5")
+#: memory of one worker process besides its bridge's model, bytes: Python, numpy, scipy,
+#: Taichi and one run (248 MB RSS measured after a smoke-study run on the beam, Linux x86-64)
+WORKER_BASE_BYTES = 0.25 * GIB
+#: seconds to wait for a Dask scheduler to answer
+SCHEDULER_TIMEOUT_S = 10.0
 
 
 def run_task(payload: dict) -> dict:
@@ -296,17 +315,40 @@ def _processes(payloads, workers: int):
             os.environ["TIVBI_THREADS"] = saved
 
 
-def _dask(payloads, workers: int, scheduler: str | None):
-    from distributed import Client, LocalCluster, as_completed
+def _distributed():
+    """The ``distributed`` package; InputError saying how to install it where it is missing."""
+    try:
+        import distributed
+    except ModuleNotFoundError:
+        raise InputError(
+            "executor = 'dask': needs the dask and distributed packages; pip install 'tivbi[dask]', "
+            "or use the executor 'processes'"
+        ) from None
+    return distributed
 
+
+def connect_scheduler(address: str):
+    """A Dask client of the scheduler at ``address``; InputError naming it when it does
+    not answer within SCHEDULER_TIMEOUT_S (or is no address)."""
+    try:
+        return _distributed().Client(address, timeout=SCHEDULER_TIMEOUT_S)
+    except (OSError, ValueError, TypeError) as exc:
+        raise InputError(
+            f"--scheduler = {address!r}: no Dask scheduler answered within {SCHEDULER_TIMEOUT_S:g} s "
+            f"({type(exc).__name__}: {exc}); accepted: the address of a running scheduler, e.g. tcp://host:8786"
+        ) from None
+
+
+def _dask(payloads, workers: int, client=None):
+    """Runs on the scheduler of ``client``, or on a local cluster of ``workers`` processes."""
+    distributed = _distributed()
+    as_completed = distributed.as_completed
     cluster = None
-    if scheduler:
-        client = Client(scheduler)
-    else:
-        cluster = LocalCluster(
+    if client is None:
+        cluster = distributed.LocalCluster(
             n_workers=workers, threads_per_worker=1, processes=True, env={"TIVBI_THREADS": "1"}, dashboard_address=None
         )
-        client = Client(cluster)
+        client = distributed.Client(cluster)
     try:
         futures = {}
         for p in payloads:
@@ -327,8 +369,8 @@ def _dask(payloads, workers: int, scheduler: str | None):
                 continue
             yield futures[fut], record, None
     finally:
-        client.close()
-        if cluster is not None:
+        if cluster is not None:  # a scheduler's client is its caller's to close
+            client.close()
             cluster.close()
 
 
@@ -346,51 +388,82 @@ def check_study_folder(out, field: str = "--out") -> Path:
 
 
 def run_study(
-    study: Study, out, executor: str = "serial", workers: int = 2, scheduler: str | None = None, progress: bool = True
+    study: Study,
+    out,
+    executor: str = "serial",
+    workers: int = 2,
+    scheduler: str | None = None,
+    progress: bool = True,
 ) -> Path:
-    """Run (or finish) ``study`` into folder ``out``; returns the summary.csv path."""
+    """Run (or finish) ``study`` into folder ``out``; returns the summary.csv path.
+    ``progress``: a progress bar of the runs on stderr (plain lines when stderr
+    is not a terminal)."""
     validate.choice("executor", executor, EXECUTORS)
     if isinstance(workers, bool) or not isinstance(workers, int) or workers < 1:
         raise InputError(f"workers = {workers!r}: must be an integer >= 1")
+    if scheduler is not None and executor != "dask":
+        raise InputError(f"--scheduler = {scheduler!r}: applies to the executor 'dask', not {executor!r}")
+    if executor == "dask":
+        _distributed()  # installed, before any run
     out = check_study_folder(out)
-    with RunStore(out) as store:
-        store.remove_partial()
-        tasks = study.tasks()
-        todo = [t for t in tasks if not store.usable(t.key)]
-        payloads = _payloads(todo, out / BRIDGE_STORE)
-        if executor == "serial":
-            stages = [lambda: _serial(payloads)]
-        else:  # one run per bridge first, here: its modes and flexibilities are then shared through the store
-            first = set(_first_per_bridge(payloads))
-            rest = [p for i, p in enumerate(payloads) if i not in first]
-            stages = [
-                lambda: _serial([payloads[i] for i in sorted(first)]),
-                lambda: _processes(rest, workers) if executor == "processes" else _dask(rest, workers, scheduler),
-            ]
-        bar = None
-        if progress:
-            from tqdm import tqdm
-
-            bar = tqdm(total=len(tasks), initial=len(tasks) - len(todo), desc=f"study {study.name}", unit="run")
-        failures = []
-        try:
-            for stage in stages:
-                for payload, record, exc in stage():
-                    if exc is not None:
-                        failures.append((payload, exc))
-                        continue
-                    store.save(record)
-                    if bar is not None:
-                        bar.update(1)
-                if failures:
-                    break
+    client = connect_scheduler(scheduler) if scheduler else None
+    try:
+        with RunStore(out) as store:
+            store.remove_partial()
+            tasks = study.tasks()
+            keys = list(dict.fromkeys(t.key for t in tasks))  # conditions that give the same case share its run
+            todo = list({t.key: t for t in tasks if not store.usable(t.key)}.values())
+            payloads = _payloads(todo, out / BRIDGE_STORE)
+            first, rest = payloads, []
+            if executor != "serial":  # one run per bridge first, here: its modes and flexibilities are then shared
+                firsts = set(_first_per_bridge(payloads))
+                first = [p for i, p in enumerate(payloads) if i in firsts]
+                rest = [p for i, p in enumerate(payloads) if i not in firsts]
+            n_workers = min(workers, len(rest))
+            if n_workers and client is None:
+                if n_workers < workers:
+                    note(f"study {study.name}: {len(rest)} runs for the workers: {n_workers} workers")
+                check_workers(n_workers, 0)
+            with progress_bar(
+                len(keys), f"study {study.name}", unit="run", initial=len(keys) - len(todo), show=progress
+            ) as bar:
+                failures = _save_all(_serial(first), store, bar)
                 forget_bridges()  # the workers build their own; free this process's copy
-        finally:
-            if bar is not None:
-                bar.close()
-        if failures:
-            _raise_failure(study, store, tasks, *failures[0], n_failed=len(failures))
-        return write_outputs(study, store, out)
+                if rest and not failures:
+                    if client is None:
+                        check_workers(n_workers, max(store.load(p["key"])["summary"]["n_dof"] for p in first))
+                    pool = _processes(rest, n_workers) if executor == "processes" else _dask(rest, n_workers, client)
+                    failures = _save_all(pool, store, bar)
+            if failures:
+                _raise_failure(study, store, tasks, *failures[0], n_failed=len(failures))
+            return write_outputs(study, store, out)
+    finally:
+        if client is not None:
+            client.close()
+
+
+def _save_all(results, store: RunStore, bar) -> list:
+    """Save each finished run of an executor's ``results``; the failures (payload, exception)."""
+    failures = []
+    for payload, record, exc in results:
+        if exc is not None:
+            failures.append((payload, exc))
+            continue
+        store.save(record)
+        bar.update(1)
+    return failures
+
+
+def check_workers(n_workers: int, n_dof: int) -> None:
+    """ResourceError when ``n_workers`` processes, each WORKER_BASE_BYTES and its bridge's
+    model (BYTES_PER_DOF x ``n_dof``), exceed the memory budget (TIVBI_MEMORY_GB)."""
+    each = WORKER_BASE_BYTES + BYTES_PER_DOF * n_dof
+    check_memory(
+        f"--workers = {n_workers}: {n_workers} worker processes of about {each / GIB:.2f} GiB each"
+        + (f" (a bridge of {n_dof} DOF)" if n_dof else " (at least, before the bridge is known)"),
+        n_workers * each,
+        f"use at most {max(int(memory_limit_bytes() // each), 1)} workers",
+    )
 
 
 def _raise_failure(study: Study, store: RunStore, tasks, payload: dict, exc: Exception, n_failed: int):
@@ -438,17 +511,19 @@ def condition_rows(study: Study, store: RunStore) -> list[dict]:
                     f"{name}_std": v.std(ddof=1) if len(v) > 1 else 0.0,
                 }
             )
-        for method in ("definition", "jtg-j21"):
-            row[f"impact_factor_{method.replace('-', '_')}_mean"] = float(
-                np.mean([r["impact_factors"][method] for r in runs])
-            )
+        for method in ("definition", "jtg-j21"):  # a method not defined for a run (None) is left out; none: ""
+            defined = [r["impact_factors"][method] for r in runs if r["impact_factors"][method] is not None]
+            row[f"impact_factor_{method.replace('-', '_')}_mean"] = float(np.mean(defined)) if defined else ""
         row["max_static_deflection_m"] = float(np.mean([r["max_static_deflection_m"] for r in runs]))
         rows.append(row)
     return rows
 
 
 def write_outputs(study: Study, store: RunStore, out: Path) -> Path:
-    """summary.csv and study.h5 (every run's histories, inputs, summary, versions)."""
+    """summary.csv, study.h5 (every run's histories, inputs, summary, versions; one
+    group per distinct run, ``runs/<key>``, with the (condition, sample) pairs it
+    serves in its ``tasks`` attribute) and code_basis.json (the design-code inputs of
+    each bridge and vehicle, :mod:`tivbi.study.codes`)."""
     import h5py
 
     from tivbi.io.results import atomic_path, versions, write_histories
@@ -477,11 +552,15 @@ def write_outputs(study: Study, store: RunStore, out: Path) -> Path:
             )
             f.attrs["versions"] = json.dumps(versions())
             runs = f.create_group("runs")
+            served = {}
             for t in study.tasks():
-                rec = store.load(t.key)
+                served.setdefault(t.key, []).append([t.condition, t.sample])
+            for key, pairs in served.items():
+                rec = store.load(key)
                 write_histories(
-                    runs.create_group(t.key),
+                    runs.create_group(key),
                     {k: rec[k] for k in RunStore.ARRAYS},
-                    {k: rec[k] for k in ("condition", "sample", "summary", "case", "settings") if k in rec},
+                    {"tasks": pairs, **{k: rec[k] for k in ("summary", "case", "settings") if k in rec}},
                 )
+    write_bases(study_bases(study, out / BRIDGE_STORE), out)
     return csv_path

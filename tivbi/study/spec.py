@@ -11,10 +11,85 @@ import os
 from dataclasses import dataclass, field
 from importlib import resources
 from pathlib import Path
+from typing import NamedTuple
 
 from tivbi import validate
 from tivbi.case import Case, read_toml
 from tivbi.errors import InputError
+
+#: the case field a study's samples vary
+SEED = "roughness.seed"
+
+
+class StudyField(NamedTuple):
+    """One top-level field of a study file: name, default (TOML spelling, or how
+    it is chosen), unit (empty: none) and meaning (Markdown)."""
+
+    name: str
+    default: object
+    unit: str
+    meaning: str
+
+
+#: every top-level field of a study file; :meth:`Study.from_dict` accepts exactly
+#: these, with these defaults, and docs/study_file.md is generated from them
+FIELDS = (
+    StudyField("name", None, "", "the study's name: its folder is `studies/NAME` (default: the file's name)"),
+    StudyField(
+        "base",
+        "paper",
+        "",
+        "the base case: a case preset (`tivbi presets`) or the path of a case `.toml` file (docs/case_file.md)",
+    ),
+    StudyField(
+        "samples",
+        10,
+        "",
+        f"roughness samples per condition, >= 1: sample s runs with `{SEED}` = seed0 + s (the base case's seed "
+        "is replaced); a condition without a random road (grade `none`, a measured `profile_csv`) needs 1",
+    ),
+    StudyField("seed0", 1, "", "the seed of the first sample, an integer >= 0"),
+    StudyField(
+        "cutoff_hz",
+        2.0,
+        "Hz",
+        "high-pass cut-off of the impact factor (paper Eq. 10) in summary.csv and the figures, > 0",
+    ),
+    StudyField(
+        "case",
+        {},
+        "",
+        f'`[case]`: dotted case fields set for every run, e.g. `"vehicles.speed_kmh" = 80.0` (not `{SEED}`: use seed0)',
+    ),
+    StudyField(
+        "grid",
+        {},
+        "",
+        "`[grid]`: dotted case field = list of values; every combination is a condition (in order, the last "
+        f"field fastest). A grid over `{SEED}` gives each run its seed itself and needs samples = 1",
+    ),
+    StudyField(
+        "conditions",
+        [],
+        "",
+        "`[[conditions]]`: tables of dotted case field = value, each one more condition after the grid's "
+        "(no grid and no conditions: the base case alone)",
+    ),
+)
+DEFAULTS = {f.name: f.default for f in FIELDS}
+
+
+def field_table() -> list[tuple[str, str, str, str]]:
+    """Rows (name, default, unit, meaning) of every study-file field, as the docs show them."""
+    return [(f.name, _toml(f.default), f.unit, f.meaning) for f in FIELDS]
+
+
+def _toml(value) -> str:
+    if value is None:
+        return "(see meaning)"
+    if isinstance(value, str):
+        return f'"{value}"'
+    return {dict: "empty", list: "none"}.get(type(value), repr(value))
 
 
 def run_settings(cutoff_hz: float) -> dict:
@@ -64,16 +139,17 @@ class Task:
 class Study:
     """``grid``: dotted case field -> list of values (full factorial, in order);
     ``conditions``: an explicit list of {field: value} added after the grid;
-    ``samples`` roughness seeds ``seed0 .. seed0 + samples - 1`` per condition;
-    ``cutoff_hz`` of the high-pass impact factor (paper Eq. 10)."""
+    ``samples`` roughness seeds ``seed0 .. seed0 + samples - 1`` per condition
+    (a condition that sets ``roughness.seed`` itself runs that seed once: it needs
+    ``samples = 1``); ``cutoff_hz`` of the high-pass impact factor (paper Eq. 10)."""
 
     name: str
     base: Case
     grid: dict = field(default_factory=dict)
     conditions: tuple = ()
-    samples: int = 10
-    seed0: int = 1
-    cutoff_hz: float = 2.0
+    samples: int = DEFAULTS["samples"]
+    seed0: int = DEFAULTS["seed0"]
+    cutoff_hz: float = DEFAULTS["cutoff_hz"]
     origin: str | None = field(default=None, compare=False, repr=False)  # the study file, for messages
 
     def __post_init__(self):
@@ -97,11 +173,34 @@ class Study:
         for c in self.conditions:
             if not isinstance(c, dict):
                 raise InputError(f"{at('study.conditions')}: {c!r} must be a table of field = value")
+        if self.samples != 1 and any(SEED in c for c in self.condition_list()):
+            where = f"study.grid.{SEED}" if SEED in self.grid else f"study.conditions: {SEED}"
+            raise InputError(
+                f"{at(where)} with study.samples = {self.samples}: the samples would replace the seeds you give; "
+                f"accepted: samples = 1 with {SEED} in the grid or conditions (each run its own seed), or "
+                f"no {SEED} there and seed0 / samples for the seeds"
+            )
         for i, values in enumerate(self.condition_list()):  # every field and value now, before any run
             try:
-                _check_files(self.base.replace({**values, "roughness.seed": self.seed0 + self.samples - 1}))
+                case = self._sample_case(values, self.samples - 1)
+                _check_files(case)
             except InputError as exc:
                 raise InputError(f"{at(f'study condition {i}')} ({_label(values)}): {exc}") from None
+            if self.samples > 1 and not _random_road(case):
+                why = "roughness.grade = 'none'" if case.roughness.smooth else "a measured roughness.profile_csv"
+                raise InputError(
+                    f"{at('study.samples')} = {self.samples}: condition {i} ({_label(values)}) has no random road "
+                    f"({why}), so its samples would be the same run; accepted: samples = 1, or a random road "
+                    "(roughness.grade A-H without a profile_csv)"
+                )
+
+    def _sample_case(self, values: dict, sample: int) -> Case:
+        """The case of condition ``values``, sample ``sample``: the seed seed0 + sample on
+        a random road whose seed the condition does not set."""
+        case = self.base.replace(values)
+        if SEED in values or not _random_road(case):
+            return case
+        return case.replace({SEED: self.seed0 + sample})
 
     def condition_list(self) -> list[dict]:
         keys = list(self.grid)
@@ -120,30 +219,35 @@ class Study:
         out = []
         for i, cond in enumerate(self.condition_list()):
             for s in range(self.samples):
-                out.append(Task(i, s, self.base.replace({**cond, "roughness.seed": self.seed0 + s}), self.cutoff_hz))
+                out.append(Task(i, s, self._sample_case(cond, s), self.cutoff_hz))
         return out
 
     @classmethod
     def from_dict(cls, data: dict, origin: str = "study") -> Study:
-        allowed = {"name", "base", "case", "grid", "conditions", "samples", "seed0", "cutoff_hz"}
+        allowed = set(DEFAULTS)
         unknown = sorted(set(data) - allowed)
         if unknown:
             raise InputError(f"{origin}: unknown field(s) {', '.join(unknown)}; accepted: {', '.join(sorted(allowed))}")
         from tivbi.presets.cases import case as preset_case
 
-        base_name = data.get("base", "paper")
+        base_name = data.get("base", DEFAULTS["base"])
         if not isinstance(base_name, str):
             raise InputError(f"{origin}: base = {base_name!r}: must be a case preset name or a case .toml file")
         base = preset_case(base_name) if not base_name.endswith(".toml") else Case.from_toml(base_name)
         if "case" in data:  # dotted overrides of the base
             if not isinstance(data["case"], dict):
                 raise InputError(f"{origin}: case = {data['case']!r}: must be a table of field = value")
+            if SEED in data["case"]:
+                raise InputError(
+                    f"{origin}: [case] {SEED} = {data['case'][SEED]!r}: the samples set the seed; accepted: "
+                    f"seed0 = N (sample s runs seed N + s), or {SEED} in [grid] / [[conditions]] with samples = 1"
+                )
             try:
                 base = base.replace(data["case"])
             except InputError as exc:
                 raise InputError(f"{origin}: [case]: {exc}") from None
-        grid = data.get("grid", {})
-        conditions = data.get("conditions", ())
+        grid = data.get("grid", DEFAULTS["grid"])
+        conditions = data.get("conditions", DEFAULTS["conditions"])
         if not isinstance(conditions, (list, tuple)):
             raise InputError(f"{origin}: conditions = {conditions!r}: must be a list of tables ([[conditions]])")
         return cls(
@@ -151,9 +255,9 @@ class Study:
             base=base,
             grid=dict(grid) if isinstance(grid, dict) else grid,
             conditions=tuple(conditions),
-            samples=data.get("samples", 10),
-            seed0=data.get("seed0", 1),
-            cutoff_hz=data.get("cutoff_hz", 2.0),
+            samples=data.get("samples", DEFAULTS["samples"]),
+            seed0=data.get("seed0", DEFAULTS["seed0"]),
+            cutoff_hz=data.get("cutoff_hz", DEFAULTS["cutoff_hz"]),
             origin=origin,
         )
 
@@ -194,6 +298,11 @@ def _check_files(case: Case) -> None:
         validate.existing_file("roughness.profile_csv", case.roughness.profile_csv)
     if case.bridge.kind == "mesh":
         validate.existing_file("bridge.mesh_path", case.bridge.mesh_path)
+
+
+def _random_road(case: Case) -> bool:
+    """Whether the case's road is random (its seed matters): a grade, no measured profile."""
+    return not case.roughness.smooth and case.roughness.profile_csv is None
 
 
 def _label(values: dict) -> str:

@@ -25,10 +25,21 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from tivbi import progress
 from tivbi.errors import InputError
 from tivbi.fem import Model
+from tivbi.resources import check_memory
 
 DECK_TAGS = ("top", "deck")
+#: temporaries of one block of contact patches (bytes); the result is checked separately
+BLOCK_BYTES = 2.0**27
+#: bytes per Gauss point of a block (sample, located point: DOFs, weights, slopes, search
+#: temporaries; peak measured with tracemalloc on the h = 1 m girder deck: 860-2730 B)
+PATCH_BYTES_PER_SAMPLE = 3000.0
+#: seconds per Gauss point (measured on the h = 1 m girder deck, 2 busy cores: 10-27 us)
+PATCH_SECONDS_PER_SAMPLE = 2e-5
+#: bytes per deck DOF of a patch's row in the result (DOF id, weight, slope)
+PATCH_BYTES_PER_ENTRY = 24.0
 _CORNERS = np.array([[-1.0, -1.0], [1.0, -1.0], [1.0, 1.0], [-1.0, 1.0]])
 
 
@@ -78,6 +89,7 @@ class DeckSurface:
         size = float(np.median(np.max(hi - lo, axis=1)))
         self._origin = lo.min(axis=0)
         self._size = size
+        self._extent_m = np.median(hi - lo, axis=0)  # typical element size along x and across
         self._shape = np.maximum(np.ceil((hi.max(axis=0) - self._origin) / size).astype(int), 1)
         i0 = np.floor((lo - self._origin) / size).astype(int)
         i1 = np.minimum(np.floor((hi - self._origin) / size).astype(int), self._shape - 1)
@@ -107,7 +119,12 @@ class DeckSurface:
         pid = np.repeat(pts, count)
         first = np.repeat(self._bin_ptr[b] - np.cumsum(count) + count, count)
         cand = self._bin_elems[first + np.arange(len(pid))]
-        xi = _inverse_bilinear(self._quad_xy[cand], np.c_[x[pid], y[pid]])
+        q = self._quad_xy[cand]
+        pxy = np.c_[x[pid], y[pid]]
+        tol = 1e-9 * self._size
+        box = np.all((pxy >= q.min(axis=1) - tol) & (pxy <= q.max(axis=1) + tol), axis=1)  # cheap cull first
+        pid, cand = pid[box], cand[box]
+        xi = _inverse_bilinear(self._quad_xy[cand], pxy[box])
         ok = np.all(np.abs(xi) <= 1.0 + 1e-9, axis=1)
         pid, cand, xi = pid[ok][::-1], cand[ok][::-1], xi[ok][::-1]  # first candidate wins
         elem[pid] = cand
@@ -185,7 +202,12 @@ class DeckSurface:
         ``length_m`` along x by ``width_m`` across (m, >= 0, broadcast to the
         points): the rows of a tyre whose force is spread evenly over the patch.
         Exact for the deck interpolation where the deck's node lines run along x
-        (every mesh tivbi builds); ``on_deck`` is the centre's."""
+        (every mesh tivbi builds). ``on_deck``: the centre is on the deck and so is
+        every part of the patch between the deck's ends (x_range_m), so a patch on
+        the deck has weights summing to 1; one reaching past a side edge is off.
+
+        The points are done in blocks of about BLOCK_BYTES of temporaries; the
+        result's size is estimated and checked (tivbi.resources) before any block."""
         x = np.asarray(x_m, dtype=float)
         y = np.broadcast_to(np.asarray(y_m, dtype=float), x.shape)
         b = np.broadcast_to(np.asarray(length_m, dtype=float), x.shape)
@@ -199,7 +221,49 @@ class DeckSurface:
         shape = x.shape
         x, y, b, c = x.ravel(), y.ravel(), b.ravel(), c.ravel()
         m = len(x)
-        on_deck = self.points(x, y).on_deck
+        width, samples = self.patch_size(float(b.max()), float(c.max()))
+        check_memory(
+            f"contact patches ({float(b.max()):g} m x {float(c.max()):g} m) at {m} wheel positions: "
+            f"about {width} deck DOFs and {samples} Gauss points each",
+            m * width * PATCH_BYTES_PER_ENTRY * 2.0 + BLOCK_BYTES,
+            "accepted: a shorter vehicles.contact_length_m / contact_width_m, or fewer steps",
+        )
+        block = max(int(BLOCK_BYTES // (samples * PATCH_BYTES_PER_SAMPLE)), 1)
+        starts = range(0, m, block)
+        parts = []
+        seconds = PATCH_SECONDS_PER_SAMPLE * m * samples
+        what = f"contact patches at {m} wheel positions ({samples} points each, about {seconds:.0f} s)"
+        with progress.bar(len(starts), what, "block", show=None if len(starts) > 1 else False) as bar:
+            for s in starts:
+                parts.append(self._patch_block(x[s : s + block], y[s : s + block], b[s : s + block], c[s : s + block]))
+                bar.update(1)
+        k = max(p[0].shape[1] for p in parts)
+        dofs, weights, slopes = (np.concatenate([_pad_rows(p[i], k, i == 0) for p in parts]) for i in range(3))
+        on_deck = np.concatenate([p[3] for p in parts])
+        return DeckPoints(
+            dofs.reshape(shape + (k,)),
+            weights.reshape(shape + (k,)),
+            slopes.reshape(shape + (k,)),
+            on_deck.reshape(shape),
+        )
+
+    def patch_size(self, length_m: float, width_m: float) -> tuple[int, int]:
+        """(deck DOFs, Gauss points) of a patch ``length_m`` by ``width_m`` (m), estimated
+        from the element size: two Gauss points per element piece along and across, one
+        node per corner of the pieces (shells: uz; beams: uz and ry); a point contact: 4."""
+        if length_m == 0.0 and width_m == 0.0:
+            return 4, 1
+        if self.kind == "beam":
+            size = float(np.median(self._x1 - self._x0))
+            nx = int(np.ceil(length_m / size)) + 1
+            return 2 * (nx + 1), 2 * nx
+        nx, ny = (int(np.ceil(v / size)) + 1 for v, size in zip((length_m, width_m), self._extent_m))
+        return (nx + 1) * (ny + 1), 4 * nx * ny
+
+    def _patch_block(self, x, y, b, c):
+        """patch_points of flat arrays: (dofs, weights, slopes, on_deck)."""
+        m = len(x)
+        centre_on = self.points(x, y).on_deck
         node_y = self._node_lines_y()
         sy, wy = _gauss_pieces(y, c, [(np.arange(m), node_y)])  # (m, qy) lines across
         qy = sy.shape[1]
@@ -209,24 +273,27 @@ class DeckSurface:
         sx, wx = _gauss_pieces(xs, bs, groups)  # (m qy, qx) points along each line
         qx = sx.shape[1]
         pts = self.points(sx, np.repeat(ys[:, None], qx, axis=1))
+        between = (sx > self.x_range_m[0] + 1e-9) & (sx < self.x_range_m[1] - 1e-9)
+        beside = (between & ~pts.on_deck).reshape(m, qy * qx).any(axis=1)  # part of the patch past a side edge
         share = (wx.reshape(m, qy, qx) * wy[:, :, None]).reshape(m, qy * qx, 1)
         dofs = pts.dofs.reshape(m, -1)
         weights = (pts.weights.reshape(m, qy * qx, -1) * share).reshape(m, -1)
         slopes = (pts.slopes.reshape(m, qy * qx, -1) * share).reshape(m, -1)
-        dofs, weights, slopes = _merge_rows(dofs, weights, slopes)
-        k = dofs.shape[1]
-        return DeckPoints(
-            dofs.reshape(shape + (k,)),
-            weights.reshape(shape + (k,)),
-            slopes.reshape(shape + (k,)),
-            on_deck.reshape(shape),
-        )
+        return (*_merge_rows(dofs, weights, slopes), centre_on & ~beside)
 
     def _node_lines_y(self) -> np.ndarray:
         """Sorted y (m) of the deck's nodes (a beam deck: none, it has no width)."""
         if self.kind == "beam":
             return np.zeros(0)
         return np.unique(self._quad_xy[..., 1])
+
+
+def _pad_rows(rows: np.ndarray, width: int, repeat_last: bool) -> np.ndarray:
+    """Rows (m, k) widened to ``width`` columns: with their last value (DOF ids) or zeros."""
+    if rows.shape[1] == width:
+        return rows
+    fill = np.repeat(rows[:, -1:], width - rows.shape[1], axis=1) if repeat_last else 0.0
+    return np.concatenate([rows, np.zeros((len(rows), width - rows.shape[1]), rows.dtype) + fill], axis=1)
 
 
 def _gauss_pieces(centre: np.ndarray, length: np.ndarray, groups) -> tuple[np.ndarray, np.ndarray]:
@@ -290,8 +357,10 @@ def _inverse_bilinear(quad_xy: np.ndarray, p: np.ndarray, iterations: int = 12) 
         dxi = 0.25 * _CORNERS[:, 0] * (1 + _CORNERS[:, 1] * eta)
         deta = 0.25 * _CORNERS[:, 1] * (1 + _CORNERS[:, 0] * xi)
         r = np.einsum("pa,pac->pc", n, quad_xy) - p
-        jac = np.stack([np.einsum("pa,pac->pc", dxi, quad_xy), np.einsum("pa,pac->pc", deta, quad_xy)], axis=2)
-        step = np.linalg.solve(jac, r[..., None])[..., 0]
+        a, c = np.einsum("pa,pac->cp", dxi, quad_xy)  # d(x, y)/dxi
+        b, d = np.einsum("pa,pac->cp", deta, quad_xy)  # d(x, y)/deta
+        det = a * d - b * c  # the 2 x 2 Jacobian solved in closed form (batched linalg.solve is slow)
+        step = np.stack([d * r[:, 0] - b * r[:, 1], a * r[:, 1] - c * r[:, 0]], axis=1) / det[:, None]
         nat -= step
         if np.abs(step).max(initial=0.0) < 1e-14:
             break

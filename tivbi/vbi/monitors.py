@@ -23,7 +23,7 @@ import numpy as np
 from tivbi.case import StressCase
 from tivbi.errors import InputError
 from tivbi.fem import Model
-from tivbi.fem.stress import LinearRows, line_axial_rows, shell_frames
+from tivbi.fem.stress import LinearRows, line_axial_rows, shell_frames, web_axes
 
 GLOBAL = ("sxx", "syy", "szz", "sxy", "sxz", "syz")
 _PAIRS = {"sxx": (0, 0), "syy": (1, 1), "szz": (2, 2), "sxy": (0, 1), "sxz": (0, 2), "syz": (1, 2)}
@@ -94,18 +94,13 @@ def locate(model: Model, spec: StressCase, where: str) -> tuple[str, int, np.nda
 
 
 def _web_directions(frame: np.ndarray, where: str) -> tuple[np.ndarray, np.ndarray]:
-    normal = frame[2]
-    a1 = np.cross(normal, [0.0, 0.0, 1.0])
-    if np.linalg.norm(a1) < 1e-6:
+    a1, a2, web = web_axes(frame[None])
+    if not web[0]:
         raise InputError(
             f"{where}.component = 'tau_web': the element is horizontal (a slab); tau_web is the "
             "in-plane shear of an inclined or vertical shell (a web)"
         )
-    a1 /= np.linalg.norm(a1)
-    a1 *= np.sign(a1[0]) or 1.0
-    a2 = np.cross(normal, a1)
-    a2 *= np.sign(a2[2]) or 1.0
-    return a1, a2
+    return a1[0], a2[0]
 
 
 def monitor_rows(model: Model, specs) -> tuple[list[Monitor], LinearRows]:

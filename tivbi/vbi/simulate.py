@@ -18,7 +18,7 @@ from tivbi.case import METHODS, Case
 from tivbi.errors import InputError
 from tivbi.fem.stress import LinearRows
 from tivbi.resources import check_memory
-from tivbi.roughness import MeasuredRoughness, Roughness
+from tivbi.roughness import MeasuredRoughness, Roughness, check_patch_m
 from tivbi.vbi import explicit, newmark
 from tivbi.vbi.bridge import DeckBridge
 from tivbi.vbi.contact import ContactHistory, contact_history
@@ -34,6 +34,8 @@ MIN_CUTOFF_HZ = 30.0
 MIN_STEPS = 20
 #: the time step may be at most this fraction of the first bridge period
 MAX_DT_PER_PERIOD = 0.1
+#: a time loop running longer than this (s) announces its total time from its rate so far
+ESTIMATE_AFTER_S = 2.0
 
 
 @dataclass
@@ -178,6 +180,7 @@ def _roads(case: Case, traffic: Traffic):
     rc = case.roughness
     if rc.smooth:
         return [None] * len(traffic.runs)
+    check_patch_m("roughness.patch_m", rc.patch_m)
     roads = []
     for i, r in enumerate(traffic.runs):
         ys = r.vehicle.wheel_y_m
@@ -233,6 +236,9 @@ def time_grid(case: Case, bridge: DeckBridge, method: str | None = None) -> np.n
     method = method or case.analysis.method
     an = case.analysis
     traffic = traffic_of(case, bridge.deck.x_range_m)
+    n_modes = 0
+    if method == "modal":  # the modes are cached: simulate reuses them
+        n_modes = len(_modal_modes(case, bridge.model, _cutoff_hz(case, traffic), [])[0])
     if an.dt_s is not None:
         dt = an.dt_s
         f1 = float(bridge.model.modes(1)[0][0])
@@ -247,8 +253,7 @@ def time_grid(case: Case, bridge: DeckBridge, method: str | None = None) -> np.n
             bridge.model.system(), 1.0, rayleigh=rayleigh_coefficients(an.damping_ratio, freqs)
         )
     else:
-        cutoff = an.cutoff_hz if an.cutoff_hz is not None else _default_cutoff_hz(case, traffic)
-        dt = _default_dt_s(case, traffic, cutoff)
+        dt = _default_dt_s(case, traffic, _cutoff_hz(case, traffic))
     t_end = _end_time_s(traffic, bridge.deck.x_range_m) + an.free_vibration_s
     n_steps = max(int(np.ceil(t_end / dt - 1e-9)), 1)
     if n_steps < MIN_STEPS:
@@ -260,18 +265,56 @@ def time_grid(case: Case, bridge: DeckBridge, method: str | None = None) -> np.n
     n_wheels = sum(len(r.vehicle.wheel_x_m) for r in traffic.runs)
     check_memory(
         f"case {case.name!r}: {n_steps} steps of {dt:.3g} s",
-        estimate_bytes(case, bridge, n_steps, n_wheels),
-        "raise analysis.dt_s or the speed, or raise output.snapshot_every",
+        estimate_bytes(case, bridge, n_steps, n_wheels, n_modes, explicit_copy=method == "explicit"),
+        "raise analysis.dt_s or the speed, shorten analysis.approach_m or free_vibration_s, "
+        "or raise output.snapshot_every",
     )
     return dt * np.arange(n_steps + 1)
 
 
-def estimate_bytes(case: Case, bridge: DeckBridge, n_steps: int, n_wheels: int) -> float:
+def _modal_modes(case: Case, model, cutoff_hz: float, warnings: list):
+    """(frequencies_hz, shapes, cut-off Hz) of the modal method: every mode below the
+    cut-off, at least two (or analysis.n_modes). A cut-off the user gave with fewer
+    than two modes below it is refused with the first two frequencies; where the
+    automatic one has, the cut-off becomes the second frequency, said in ``warnings``."""
+    an = case.analysis
+    freqs, shapes = modes_below(model, cutoff_hz, an.n_modes, an.mass == "lumped")
+    if an.n_modes is None and freqs[1] >= cutoff_hz:
+        if an.cutoff_hz is not None:
+            raise InputError(
+                f"analysis.cutoff_hz = {cutoff_hz:g}: {int(np.sum(freqs < cutoff_hz))} bridge mode(s) below it (f1 = "
+                f"{freqs[0]:.3f} Hz, f2 = {freqs[1]:.3f} Hz); the modal method keeps every mode below the cut-off, "
+                f"at least two; accepted: a cut-off above {freqs[1]:.3f} Hz, analysis.n_modes, or leave it out"
+            )
+        warnings.append(
+            f"the automatic modal cut-off {cutoff_hz:.1f} Hz has fewer than 2 bridge modes below it; the lowest 2 "
+            f"are used (f1 = {freqs[0]:.3f} Hz, f2 = {freqs[1]:.3f} Hz)"
+        )
+        cutoff_hz = float(np.nextafter(freqs[1], np.inf))
+    return freqs, shapes, cutoff_hz
+
+
+def _cutoff_hz(case: Case, traffic: Traffic) -> float:
+    """The modal cut-off (Hz): analysis.cutoff_hz, else the automatic one."""
+    return case.analysis.cutoff_hz if case.analysis.cutoff_hz is not None else _default_cutoff_hz(case, traffic)
+
+
+def estimate_bytes(
+    case: Case, bridge: DeckBridge, n_steps: int, n_wheels: int, n_modes: int = 0, explicit_copy: bool = False
+) -> float:
     """Memory a run's time histories and snapshots need (bytes), besides the model:
-    per step the contact data (deck DOFs, weights and slopes of 4 nodes, road, x)
-    and the recorded histories, twice for temporaries; the snapshots' fields."""
+    per step the contact data (deck DOFs, weights and slopes of the k DOFs under a
+    tyre's patch, road, x), with ``n_modes`` (modal) each wheel's mode values and
+    slopes and their gathered shapes (k per mode), with ``explicit_copy`` the
+    explicit kernel's copy of the contact data (stacked, then pooled; DOF ids as
+    int64 and int32), and the recorded histories, twice for temporaries; the
+    snapshots' fields."""
     n_out = len(case.output.points_m or [None])
-    per_step = n_wheels * (4 * 3 * 8 + 5 * 8 + 1) + 8 * (2 * n_out + 8 * len(case.vehicles) + 3 * n_wheels)
+    k = max(bridge.deck.patch_size(v.contact_length_m, v.contact_width_m)[0] for v in case.vehicles)
+    per_wheel = k * 3 * 8 + 5 * 8 + 1 + 8 * n_modes * (2 + k)
+    if explicit_copy:
+        per_wheel += 16 * (2 * k + 2) + 20 * k
+    per_step = n_wheels * per_wheel + 8 * (2 * n_out + 8 * len(case.vehicles) + 3 * n_wheels)
     every = case.output.snapshot_every
     snaps = (n_steps // every + 1) * bridge.model.n_nodes * 6 * 8 if every else 0
     return 2.0 * per_step * (n_steps + 1) + snaps
@@ -286,10 +329,17 @@ def _check_wheel_paths(contact: ContactHistory, deck, traffic: Traffic, case: Ca
     if off.any():
         step, wheel = np.argwhere(off)[0]
         v = int(traffic.wheel_vehicle[wheel])
+        vc, y = case.vehicles[v], contact.wheel_y_m[wheel]
+        half = vc.contact_width_m / 2
+        patch = (
+            f" with contact_width_m = {vc.contact_width_m:g} (its contact patch y {y - half:.2f}..{y + half:.2f} m)"
+            if half > 0
+            else ""
+        )
         raise InputError(
-            f"vehicles[{v}].lane_y_m = {case.vehicles[v].lane_y_m:g}: wheel {wheel} at x = {x[step, wheel]:.2f} m, "
-            f"y = {contact.wheel_y_m[wheel]:.2f} m runs off the deck (deck y {deck.y_range_m[0]:.2f}.."
-            f"{deck.y_range_m[1]:.2f} m); accepted: lanes whose wheels stay on the deck"
+            f"vehicles[{v}].lane_y_m = {vc.lane_y_m:g}: wheel {wheel} at x = {x[step, wheel]:.2f} m, "
+            f"y = {y:.2f} m{patch} runs off the deck (deck y {deck.y_range_m[0]:.2f}..{deck.y_range_m[1]:.2f} m) "
+            "and would lose load; accepted: lanes whose wheels and contact patches stay on the deck"
         )
 
 
@@ -317,7 +367,8 @@ def simulate(case: Case, bridge: DeckBridge, method: str | None = None) -> Resul
         )
     t = time_grid(case, bridge, method)
     dt, n_steps = float(t[1] - t[0]), len(t) - 1
-    contact = contact_history(deck, traffic, _roads(case, traffic), t)
+    with progress.phase(f"contact history ({n_steps + 1} steps x {len(traffic.wheel_vehicle)} wheels)"):
+        contact = contact_history(deck, traffic, _roads(case, traffic), t)
     _check_wheel_paths(contact, deck, traffic, case)
     x0 = contact.wheel_x_m[0]
     inside = contact.points.on_deck[0] & (x0 > deck.x_range_m[0] + 1e-9) & (x0 < deck.x_range_m[1] - 1e-9)
@@ -327,10 +378,14 @@ def simulate(case: Case, bridge: DeckBridge, method: str | None = None) -> Resul
             f"vehicles: wheel {w} starts on the deck (x = {contact.wheel_x_m[0, w]:.2f} m); vehicles start "
             "in static equilibrium on the approach slab: move start_x_m before the deck"
         )
-    cutoff = an.cutoff_hz if an.cutoff_hz is not None else _default_cutoff_hz(case, traffic)
+    cutoff = _cutoff_hz(case, traffic)
     lumped = an.mass == "lumped"
     # the implicit and explicit methods need modes only for Rayleigh damping (two)
-    freqs, shapes = modes_below(model, cutoff, an.n_modes, lumped) if method == "modal" else model.modes(2, lumped)
+    warnings = []
+    if method == "modal":
+        freqs, shapes, cutoff = _modal_modes(case, model, cutoff, warnings)
+    else:
+        freqs, shapes = model.modes(2, lumped)
     rayleigh = rayleigh_coefficients(an.damping_ratio, freqs)
     # before the integrator: the solves use the K factor of the modes, which the
     # flexibility below may free on a dense mesh (FreeSystem.flexibility)
@@ -361,14 +416,21 @@ def simulate(case: Case, bridge: DeckBridge, method: str | None = None) -> Resul
     integrate = explicit.integrate if method == "explicit" else newmark.integrate
     states = []
     every = case.output.snapshot_every
+    started = [time.perf_counter(), False]  # start of the loop, estimate shown
     with progress.bar(n_steps, f"{method} time steps ({n_steps} of {dt:.3g} s)") as bar, backend.single_threaded_blas():
 
         def on_step(j, u):
             bar.update(1)
             if every and j % every == 0:
                 states.append((j, u.copy()))
+            if not started[1] and j % 64 == 0 and time.perf_counter() - started[0] > ESTIMATE_AFTER_S:
+                started[1] = True
+                rate = j / (time.perf_counter() - started[0])
+                progress.note(f"{method}: {n_steps} steps at {rate:.0f} steps/s, about {n_steps / rate:.0f} s in all")
 
         hist = integrate(solver, contact, an.separation, on_step)
+    if not an.separation:
+        warnings += _pulling_tyres(t, hist.force_n, traffic)
     with progress.phase(f"{len(states)} full-field snapshots"):
         snapshots = [(float(t[j]), solver.full_field(u, hist.force_n[j], j)) for j, u in states]
     return Result(
@@ -402,8 +464,25 @@ def simulate(case: Case, bridge: DeckBridge, method: str | None = None) -> Resul
             solver=system.backend,
             vehicle_dofs=[r.vehicle.n_dof for r in traffic.runs],
             tivbi_version=__version__,
+            warnings=warnings,
         ),
     )
+
+
+def _pulling_tyres(t_s: np.ndarray, force_n: np.ndarray, traffic: Traffic) -> list[str]:
+    """A warning if a tyre pulls on the road (contact force < 0, tension), which only a
+    run without separation can give: the results past that moment are unphysical."""
+    step, wheel = np.unravel_index(int(np.argmin(force_n)), force_n.shape)
+    if not force_n[step, wheel] < 0.0:
+        return []
+    steps = int(np.any(force_n < 0.0, axis=1).sum())
+    return [
+        f"tyres pull on the road (tension) at {steps} of {len(t_s)} steps, with analysis.separation = false: "
+        f"the smallest contact force is {force_n[step, wheel] / 1e3:.4g} kN, wheel {int(wheel)} of "
+        f"vehicles[{int(traffic.wheel_vehicle[wheel])}] at t = {t_s[step]:.4f} s; a real tyre would lift off, so "
+        "the results are unphysical from there on: set analysis.separation = true (modal or implicit) or check "
+        "the road profile and speed"
+    ]
 
 
 def _modal_damping(rayleigh, freqs):
