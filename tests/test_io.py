@@ -372,6 +372,24 @@ def test_stress_plot_has_a_panel_per_monitor_dynamic_and_static_in_mpa_and_kn(ru
         plots.plot_stresses(r, tmp_path / "none.png")
 
 
+def test_stress_plot_of_three_points_labels_time_under_each_columns_lowest_panel(run, tmp_path, saved_figures):
+    r, _ = run
+    rm = with_monitors(r)
+    first = rm.monitors[0]
+    rm = dataclasses.replace(
+        rm,
+        monitors=(*rm.monitors, dataclasses.replace(first, case=dataclasses.replace(first.case, name="third"))),
+        stresses=np.c_[rm.stresses, rm.stresses[:, 0]],
+        static_stresses=np.c_[rm.static_stresses, rm.static_stresses[:, 0]],
+    )
+    plots.plot_stresses(rm, tmp_path / "stresses.png")
+    axes = [ax for ax in saved_figures[0].axes if ax.get_visible() and ax.get_ylabel()]
+    assert len(axes) == 3
+    # panels (b) and (c) end their columns: both show the time axis; (a) sits above (c)
+    assert [ax.get_xlabel() for ax in axes] == ["", "time (s)", "time (s)"]
+    assert all(label.get_visible() for ax in axes[1:] for label in ax.get_xticklabels())
+
+
 def test_run_folder_has_the_stress_plot_and_the_frames_asked_for(run, tmp_path):
     from tivbi.pipeline import summarise, write_run_folder
 

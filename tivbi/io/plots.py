@@ -191,12 +191,12 @@ def plot_stresses(result, path) -> Path:
         ax.axhline(0.0, color="0.5", lw=0.6)
         where = f"{spec.part or mon.kind}" + (f", {spec.surface} surface" if spec.surface else "")
         x, y, z = mon.centre_m
-        ax.set_title(f"({_PANEL_LETTERS[j]}) {spec.name}: {spec.component}, {where}, at ({x:.1f}, {y:.1f}, {z:.1f}) m")
+        ax.set_title(f"({_PANEL_LETTERS[j]}) {spec.name}\n{spec.component}, {where}, at ({x:.1f}, {y:.1f}, {z:.1f}) m")
         ax.set_ylabel(f"{spec.component} ({unit})")
         ax.grid(True, alpha=0.3)
     for ax in axes[len(monitors) :]:
         ax.set_visible(False)
-    for ax in axes[-ncols:]:
+    for ax in axes[len(monitors) - ncols : len(monitors)]:  # the lowest visible panel of each column
         ax.set_xlabel("time (s)")
         ax.tick_params(labelbottom=True)
     fig.suptitle(f"Stresses at the monitoring points (vehicles' part only)\n{_case_label(result)}")
