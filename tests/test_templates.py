@@ -70,3 +70,21 @@ def test_template_out_makes_a_missing_folder_and_writes_the_shipped_text(tmp_pat
     path = write_template("vehicle", tmp_path / "new" / "folder")
     assert path == tmp_path / "new" / "folder" / "my_truck.toml"
     assert path.read_text() == template_text("vehicle")
+
+
+def test_case_and_study_files_take_their_relative_paths_from_their_own_folder(tmp_path, monkeypatch):
+    """The templates written into a folder load from any other folder: the case's vehicle
+    file and the study's base case are found beside them, not in the current folder."""
+    files = tmp_path / "project"
+    for kind in TEMPLATES:
+        write_template(kind, files)
+    elsewhere = tmp_path / "elsewhere"
+    elsewhere.mkdir()
+    monkeypatch.chdir(elsewhere)
+    case = Case.from_toml(files / "my_case.toml")
+    assert [v.vehicle for v in case.vehicles] == [str(files / "my_truck.toml")]
+    study = load_study(str(files / "my_study.toml"))
+    assert study.base.vehicles[0].vehicle == str(files / "my_truck.toml")
+    # from the files' own folder the paths stay as written (run folder names do not change)
+    monkeypatch.chdir(files)
+    assert Case.from_toml("my_case.toml").vehicles[0].vehicle == "my_truck.toml"

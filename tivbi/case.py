@@ -410,7 +410,23 @@ class Case:
 
     @classmethod
     def from_toml(cls, path) -> Case:
-        return cls.from_dict(read_toml(path, "case"), origin=str(path))
+        """The case of a TOML file; its relative file paths (PATH_FIELDS) are taken from
+        the file's folder, so the case runs from any folder."""
+        data = read_toml(path, "case")
+        folder = Path(path).parent
+        if isinstance(data, dict):
+            data = dict(data)
+            for section in ("bridge", "roughness"):
+                if isinstance(data.get(section), dict):
+                    data[section] = {k: from_folder(f"{section}.{k}", v, folder) for k, v in data[section].items()}
+            vehicles = data.get("vehicles")
+            if isinstance(vehicles, (dict, list)):
+                tables = [vehicles] if isinstance(vehicles, dict) else vehicles
+                data["vehicles"] = [
+                    {k: from_folder(f"vehicles.{k}", v, folder) for k, v in t.items()} if isinstance(t, dict) else t
+                    for t in tables
+                ]
+        return cls.from_dict(data, origin=str(path))
 
     def to_dict(self) -> dict:
         d = asdict(self)
@@ -472,6 +488,23 @@ def _flat(d: dict) -> dict:
         else:
             out[key] = value
     return out
+
+
+#: the case fields that name a file; in a case or study file a relative path is taken
+#: from that file's folder (:func:`from_folder`)
+PATH_FIELDS = ("vehicles.vehicle", "roughness.profile_csv", "bridge.mesh_path")
+
+
+def from_folder(key: str, value, folder):
+    """``value`` of the dotted case field ``key`` (e.g. 'vehicles.0.vehicle'), a relative
+    file path of PATH_FIELDS taken from ``folder``; anything else (a vehicle preset name,
+    an absolute path, None, another field) unchanged."""
+    name = ".".join(part for part in key.split(".") if not part.isdigit())
+    if name not in PATH_FIELDS or not isinstance(value, str) or Path(value).is_absolute():
+        return value
+    if name == "vehicles.vehicle" and not value.endswith(".toml"):
+        return value
+    return str(Path(folder) / value)
 
 
 def read_toml(path, what: str) -> dict:

@@ -69,11 +69,17 @@ DESCRIPTIONS: dict[type, dict[str, Doc]] = {
         "ei_n_m2": Doc("N m²", "beam: bending stiffness E I"),
         "mass_kg_per_m": Doc("kg/m", "beam: mass per length"),
         "element_m": Doc("m", "beam: element length"),
-        "mesh_path": Doc("", "mesh: the path of a tagged quad mesh file (.vtu or .msh with its .json sidecar)"),
+        "mesh_path": Doc(
+            "",
+            "mesh: the path of a tagged quad mesh file (.vtu or .msh with its .json sidecar), "
+            "relative to the case file's folder",
+        ),
     },
     VehicleCase: {
         "vehicle": Doc(
-            "", "a vehicle preset (`tivbi presets`) or the path of a vehicle file ([vehicle_file.md](vehicle_file.md))"
+            "",
+            "a vehicle preset (`tivbi presets`) or the path of a vehicle file ([vehicle_file.md](vehicle_file.md)), "
+            "relative to the case file's folder",
         ),
         "speed_kmh": Doc("km/h", "speed, > 0"),
         "lane_y_m": Doc("m", "lane centre line across the deck (+ left of the bridge's centre line)"),
@@ -94,7 +100,11 @@ DESCRIPTIONS: dict[type, dict[str, Doc]] = {
         "seed": Doc("", "random seed of the road; vehicle i gets seed + 1000 i"),
         "n_harmonics": Doc("", "harmonics of the random road (paper Eq. 4), ≥ 16"),
         "patch_m": Doc("m", "moving average of the road over a tyre contact patch (0: none)"),
-        "profile_csv": Doc("", "a measured profile (CSV columns x, left, right in m) instead of the random road"),
+        "profile_csv": Doc(
+            "",
+            "a measured profile (CSV columns x, left, right in m) instead of the random road; "
+            "a path relative to the case file's folder",
+        ),
     },
     AnalysisCase: {
         "method": Doc("", f"{_one_of(METHODS)}: modal superposition, or all DOFs implicitly or explicitly"),

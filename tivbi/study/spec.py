@@ -14,7 +14,7 @@ from pathlib import Path
 from typing import NamedTuple
 
 from tivbi import validate
-from tivbi.case import Case, read_toml
+from tivbi.case import Case, from_folder, read_toml
 from tivbi.errors import InputError
 
 #: the case field a study's samples vary
@@ -39,7 +39,8 @@ FIELDS = (
         "base",
         "paper",
         "",
-        "the base case: a case preset (`tivbi presets`) or the path of a case `.toml` file (docs/case_file.md)",
+        "the base case: a case preset (`tivbi presets`) or the path of a case `.toml` file (docs/case_file.md); "
+        "file paths here and in `[case]`, `[grid]`, `[[conditions]]` are relative to the study file's folder",
     ),
     StudyField(
         "samples",
@@ -223,7 +224,9 @@ class Study:
         return out
 
     @classmethod
-    def from_dict(cls, data: dict, origin: str = "study") -> Study:
+    def from_dict(cls, data: dict, origin: str = "study", folder=".") -> Study:
+        """The study of a table; relative file paths (the base case, case.PATH_FIELDS
+        in [case], [grid] and [[conditions]]) are taken from ``folder``."""
         allowed = set(DEFAULTS)
         unknown = sorted(set(data) - allowed)
         if unknown:
@@ -233,7 +236,8 @@ class Study:
         base_name = data.get("base", DEFAULTS["base"])
         if not isinstance(base_name, str):
             raise InputError(f"{origin}: base = {base_name!r}: must be a case preset name or a case .toml file")
-        base = preset_case(base_name) if not base_name.endswith(".toml") else Case.from_toml(base_name)
+        base = preset_case(base_name) if not base_name.endswith(".toml") else Case.from_toml(Path(folder) / base_name)
+        data = _paths_from(data, folder)
         if "case" in data:  # dotted overrides of the base
             if not isinstance(data["case"], dict):
                 raise InputError(f"{origin}: case = {data['case']!r}: must be a table of field = value")
@@ -263,7 +267,26 @@ class Study:
 
     @classmethod
     def from_toml(cls, path) -> Study:
-        return cls.from_dict(read_toml(path, "study"), origin=str(path))
+        return cls.from_dict(read_toml(path, "study"), origin=str(path), folder=Path(path).parent)
+
+
+def _paths_from(data: dict, folder) -> dict:
+    """``data`` with the relative file paths of its [case], [grid] and [[conditions]]
+    taken from ``folder`` (tables of another shape are left for the checks)."""
+    data = dict(data)
+    if isinstance(data.get("case"), dict):
+        data["case"] = {k: from_folder(k, v, folder) for k, v in data["case"].items()}
+    if isinstance(data.get("grid"), dict):
+        data["grid"] = {
+            k: [from_folder(k, v, folder) for v in values] if isinstance(values, list) else values
+            for k, values in data["grid"].items()
+        }
+    if isinstance(data.get("conditions"), list):
+        data["conditions"] = [
+            {k: from_folder(k, v, folder) for k, v in c.items()} if isinstance(c, dict) else c
+            for c in data["conditions"]
+        ]
+    return data
 
 
 def _folder():
