@@ -110,6 +110,14 @@ def test_a_negative_contact_length_or_width_is_an_error_naming_the_field(field):
         presets.case("paper", **{field: -0.1})
 
 
+@pytest.mark.parametrize("field", ["contact_length_m", "contact_width_m"])
+def test_a_contact_patch_longer_than_a_metre_is_an_error_naming_the_field_and_the_bound(field):
+    """Truck tyre footprints are 0.15-0.4 m: a patch of tens of metres is an input error, not a run."""
+    presets.case("paper", **{field: 1.0})  # the bound itself is accepted
+    with pytest.raises(InputError, match=rf"vehicles.{field} = 50.*<= 1"):
+        presets.case("paper", **{field: 50.0})
+
+
 def test_shell_patch_with_a_width_equals_the_exact_mean_over_the_rectangle_to_1e_12():
     """Separable nodal values f(x) g(y) on a grid: the bilinear interpolant is the
     product of the two piecewise-linear ones, so its mean over a rectangle is the

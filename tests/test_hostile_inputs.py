@@ -171,3 +171,30 @@ def test_roughness_command_refuses_a_huge_length_with_its_estimate(capsys, tmp_p
     assert rc == 2
     assert "length_m = 1e+09 m" in err and "needs about" in err and "GiB" in err
     assert not (tmp_path / "r.png").exists()
+
+
+def test_a_cutoff_above_the_mode_cap_is_refused_naming_the_field_and_the_last_mode_found(monkeypatch):
+    """analysis.cutoff_hz = 1e6 on the girder searched for every mode (13 k of them at h = 1 m,
+    minutes and GBs): the search stops at MAX_MODES (40 here, to keep the test fast)."""
+    from tivbi.presets.beam import beam_bridge
+    from tivbi.vbi import modes_cache
+
+    model = beam_bridge([32.0], 3.5e10, 5.41e3, 0.5)
+    monkeypatch.setattr(modes_cache, "MAX_MODES", 40)
+    with pytest.raises(InputError, match=r"analysis.cutoff_hz = 1e\+06: about \d+ or more .* than the 40 "):
+        modes_cache.modes_below(model, 1e6)  # refused after the first 20 modes: 20 sqrt(1e6 / f20) > 40
+    freqs, _ = model.modes(20)
+    with pytest.raises(InputError, match=r"about \d+ or more bridge modes .*\(mode 40 at"):  # 40 found: the cap
+        modes_cache.modes_below(model, float(freqs[-1]) * 3.9)  # sqrt(3.9) x 20 < 40: the estimate lets it search
+    freqs, _ = modes_cache.modes_below(model, 30.0)  # the usual cut-off is untouched: 3 modes below 30 Hz
+    assert len(freqs) >= 2 and freqs[-1] < 30.0
+
+
+def test_modes_that_would_not_fit_in_memory_are_refused_before_they_are_computed(monkeypatch):
+    from tivbi.presets.beam import beam_bridge
+    from tivbi.vbi import modes_cache
+
+    model = beam_bridge([32.0], 3.5e10, 5.41e3, 0.5)
+    monkeypatch.setenv("TIVBI_MEMORY_GB", "0.0001")  # 100 kB; 200 modes need (2 x 200 + 20) vectors of 6 n_nodes
+    with pytest.raises(ResourceError, match=r"analysis.n_modes: 200 bridge modes on \d+ DOF needs about"):
+        modes_cache.modes_below(model, 30.0, n_modes=200)

@@ -12,7 +12,8 @@ import pytest
 
 from tivbi import presets
 from tivbi.cli import main
-from tivbi.io.run_folder import MAX_SUFFIX, run_name
+from tivbi.errors import InputError
+from tivbi.io.run_folder import MAX_SUFFIX, check_out_folder, run_name
 from tivbi.pipeline import MIN_STATIC_SHARE, forget_bridges, impact_note
 
 BEAM = ["--preset", "validation-halfcar", "--set", "bridge.element_m=1.0", "--frames", "0"]
@@ -62,6 +63,16 @@ def test_a_run_folder_of_another_case_is_not_replaced_without_force(tmp_path, ca
     assert _inputs(out)["vehicles"][0]["speed_kmh"] == 120.0
     assert main(["run", *BEAM, "--speed", "80", "--out", str(out), "--force"]) == 0
     assert _inputs(out)["vehicles"][0]["speed_kmh"] == 80.0
+
+
+def test_the_refusal_names_a_long_difference_in_at_most_48_characters(tmp_path):
+    case = presets.case("paper")
+    folder = tmp_path / "r"
+    folder.mkdir()
+    (folder / "summary.json").write_text(json.dumps({"inputs": case.replace({"output.stresses": []}).to_dict()}))
+    with pytest.raises(InputError, match=r"output.stresses: \[\] there, \[\{'name': .{20,40}\.\.\. now") as err:
+        check_out_folder(folder, "--out", inputs=case.to_dict())
+    assert len(str(err.value)) < 250  # five stress points in full were over 1 000 characters
 
 
 def test_a_run_folder_whose_summary_is_not_a_run_is_not_replaced_without_force(tmp_path, capsys):

@@ -16,7 +16,7 @@ from tivbi import validate
 from tivbi.errors import InputError
 from tivbi.mesh import VARIANTS
 from tivbi.response import DetailCategory
-from tivbi.roughness import GRADES, TRACK_MODELS
+from tivbi.roughness import GRADES, MAX_PATCH_M, TRACK_MODELS
 from tivbi.vehicles import preset_names
 
 try:
@@ -159,8 +159,8 @@ class VehicleCase:
         if self.direction not in (1, -1) or isinstance(self.direction, bool):
             raise InputError(f"{w}.direction = {self.direction!r}: accepted 1 (towards +x) or -1")
         object.__setattr__(self, "start_x_m", _number(w, "start_x_m", self.start_x_m, allow_none=True))
-        for name in ("contact_length_m", "contact_width_m"):
-            object.__setattr__(self, name, _number(w, name, getattr(self, name), 0.0))
+        for name in ("contact_length_m", "contact_width_m"):  # a truck tyre's footprint is 0.15-0.4 m
+            object.__setattr__(self, name, _number(w, name, getattr(self, name), 0.0, maximum=MAX_PATCH_M))
 
 
 #: the [roughness] fields of the random road only: refused on a smooth road and with a measured profile

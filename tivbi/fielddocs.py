@@ -88,9 +88,9 @@ DESCRIPTIONS: dict[type, dict[str, Doc]] = {
             "m", "x of the centre of mass at t = 0; none: the leading axle `analysis.approach_m` before the deck"
         ),
         "contact_length_m": Doc(
-            "m", "tyre contact length along the road; each tyre force is spread evenly over it (0: a point)"
+            "m", "tyre contact length along the road, 0 to 1; each tyre force is spread evenly over it (0: a point)"
         ),
-        "contact_width_m": Doc("m", "tyre contact width across the road (with the length: a rectangle)"),
+        "contact_width_m": Doc("m", "tyre contact width across the road, 0 to 1 (with the length: a rectangle)"),
     },
     RoughnessCase: {
         "grade": Doc("", f"ISO 8608 class, one of {_one_of(GRADES)}, or `none` (a smooth road)"),
@@ -99,7 +99,7 @@ DESCRIPTIONS: dict[type, dict[str, Doc]] = {
         ),
         "seed": Doc("", "random seed of the road; vehicle i gets seed + 1000 i"),
         "n_harmonics": Doc("", "harmonics of the random road (paper Eq. 4), ≥ 16"),
-        "patch_m": Doc("m", "moving average of the road over a tyre contact patch (0: none)"),
+        "patch_m": Doc("m", "moving average of the road over a tyre contact patch, 0 to 1 (0: none)"),
         "profile_csv": Doc(
             "",
             "a measured profile (CSV columns x, left, right in m) instead of the random road; "

@@ -129,9 +129,17 @@ def _check_same_case(marker: Path, inputs: dict, field: str, given: Path) -> Non
             f"({type(exc).__name__}); {again}"
         ) from None
     if diff:
-        shown = "; ".join(f"{k}: {there!r} there, {here!r} now" for k, (there, here) in list(diff.items())[:3])
+        shown = "; ".join(
+            f"{k}: {_short(there)} there, {_short(here)} now" for k, (there, here) in list(diff.items())[:3]
+        )
         more = f" and {len(diff) - 3} more" if len(diff) > 3 else ""
         raise InputError(f"{field} = {str(given)!r} holds the run of another case ({shown}{more}); {again}")
+
+
+def _short(value, width: int = 48) -> str:
+    """``repr(value)``, cut to ``width`` characters (a list of stress points is long)."""
+    text = repr(value)
+    return text if len(text) <= width else text[: width - 3] + "..."
 
 
 @contextlib.contextmanager
