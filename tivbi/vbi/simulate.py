@@ -416,16 +416,19 @@ def simulate(case: Case, bridge: DeckBridge, method: str | None = None) -> Resul
     integrate = explicit.integrate if method == "explicit" else newmark.integrate
     states = []
     every = case.output.snapshot_every
-    started = [time.perf_counter(), False]  # start of the loop, estimate shown
+    first = [None, 0, False]  # time and step of the first step (after the kernels' compilation), estimate shown
     with progress.bar(n_steps, f"{method} time steps ({n_steps} of {dt:.3g} s)") as bar, backend.single_threaded_blas():
 
         def on_step(j, u):
             bar.update(1)
             if every and j % every == 0:
                 states.append((j, u.copy()))
-            if not started[1] and j % 64 == 0 and time.perf_counter() - started[0] > ESTIMATE_AFTER_S:
-                started[1] = True
-                rate = j / (time.perf_counter() - started[0])
+            now = time.perf_counter()
+            if first[0] is None:
+                first[:2] = now, j
+            elif not first[2] and j % 64 == 0 and now - first[0] > ESTIMATE_AFTER_S:
+                first[2] = True
+                rate = (j - first[1]) / (now - first[0])
                 progress.note(f"{method}: {n_steps} steps at {rate:.0f} steps/s, about {n_steps / rate:.0f} s in all")
 
         hist = integrate(solver, contact, an.separation, on_step)
