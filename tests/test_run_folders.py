@@ -6,6 +6,7 @@ part only) and where an impact factor is not an amplification."""
 import json
 import re
 from importlib import resources
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -139,3 +140,10 @@ def test_paper_run_explains_a_negative_eq8_and_a_stress_impact_factor_without_am
         assert dynamic_peak < max(sign * s["static_max_pa"], sign * s["static_min_pa"])
         assert s["impact_factor"] == s["impact_factors"]["highpass"]  # the value is kept, only noted
         assert f"{s['impact_factor']:.4f}*" in printed and f"  * {name}: dynamic peak" in printed
+
+
+def test_the_default_output_folders_of_runs_and_studies_are_ignored_by_git():
+    """`tivbi run` writes runs/NAME and `tivbi study` studies/NAME in the current folder: a
+    newcomer running them in a clone must not see them as new files to commit."""
+    ignored = (Path(__file__).parents[1] / ".gitignore").read_text().split()
+    assert "/runs/" in ignored and "/studies/" in ignored
