@@ -91,6 +91,12 @@ def test_a_roughness_patch_longer_than_a_tyre_patch_is_refused(make):
         build(1e6)
 
 
+def test_a_case_with_a_roughness_patch_longer_than_a_tyre_patch_is_refused_where_it_enters():
+    assert presets.case("paper", fields={"roughness.patch_m": 1.0}).roughness.patch_m == 1.0
+    with pytest.raises(InputError, match=r"roughness.patch_m = 1e\+06 m: longer than a tyre contact patch"):
+        presets.case("paper", fields={"roughness.patch_m": 1e6})
+
+
 def test_a_modal_cutoff_below_the_second_frequency_is_refused_with_the_frequencies(capsys, tmp_path):
     rc, _, err = _run(capsys, ["run", *BEAM, "--set", "analysis.cutoff_hz=0.5", "--out", str(tmp_path / "r")])
     assert rc == 2

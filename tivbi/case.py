@@ -16,7 +16,7 @@ from tivbi import validate
 from tivbi.errors import InputError
 from tivbi.mesh import VARIANTS
 from tivbi.response import DetailCategory
-from tivbi.roughness import GRADES, MAX_PATCH_M, TRACK_MODELS
+from tivbi.roughness import GRADES, MAX_PATCH_M, TRACK_MODELS, check_patch_m
 from tivbi.vehicles import preset_names
 
 try:
@@ -190,7 +190,7 @@ class RoughnessCase:
         object.__setattr__(self, "tracks", validate.choice(f"{w}.tracks", self.tracks, TRACK_MODELS, fold_case=True))
         object.__setattr__(self, "seed", _number(w, "seed", self.seed, 0, integer=True))
         object.__setattr__(self, "n_harmonics", _number(w, "n_harmonics", self.n_harmonics, 16, integer=True))
-        object.__setattr__(self, "patch_m", _number(w, "patch_m", self.patch_m, 0.0))
+        object.__setattr__(self, "patch_m", check_patch_m(f"{w}.patch_m", self.patch_m))
         if self.profile_csv is not None and not isinstance(self.profile_csv, str):
             raise InputError(f"{w}.profile_csv = {self.profile_csv!r}: a path to a CSV file (x, left, right)")
         refuse_unused(self, w)

@@ -18,7 +18,7 @@ from tivbi.case import METHODS, Case
 from tivbi.errors import InputError
 from tivbi.fem.stress import LinearRows
 from tivbi.resources import check_memory
-from tivbi.roughness import MeasuredRoughness, Roughness, check_patch_m
+from tivbi.roughness import MeasuredRoughness, Roughness
 from tivbi.vbi import explicit, newmark
 from tivbi.vbi.bridge import DeckBridge
 from tivbi.vbi.contact import ContactHistory, contact_history
@@ -180,7 +180,6 @@ def _roads(case: Case, traffic: Traffic):
     rc = case.roughness
     if rc.smooth:
         return [None] * len(traffic.runs)
-    check_patch_m("roughness.patch_m", rc.patch_m)
     roads = []
     for i, r in enumerate(traffic.runs):
         ys = r.vehicle.wheel_y_m
